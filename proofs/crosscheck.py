@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from proofs.export.prism import PROPERTIES_DTMC, PROPERTIES_MDP, to_prism
-from proofs.export.promela import promela_batch
+from proofs.export.promela import DSTEP_LIMIT, promela_batch
 from proofs.export.tools import ToolFailed, ToolMissing
 from proofs.rates import Rates
 from proofs.verdict import Certificate
@@ -108,18 +108,24 @@ def _pan(workdir: Path, claim: str, accept: bool, timeout: float, depth: int,
     if errors is None or stored is None:
         raise ToolFailed(f"pan -N {claim}: no 'errors:' line in its output")
     violated = int(errors.group(1)) > 0
-    if not violated and ("max search depth too small" in out or "out of memory" in out):
+    if not violated and ("max search depth too small" in out or "out of memory" in out
+                         or "MEMLIM" in out):
         return None, int(stored.group(1))
     return violated, int(stored.group(1))
 
 
 def spin_check_batch(missions: Sequence[Mission], workdir: Path, *, timeout: float = 300.0,
                      local_budgets: bool = False, depth: int = 1_000_000,
-                     hash_bits: int = 22, optimize: str = "-O1") -> SpinRun:
+                     hash_bits: int = 22, optimize: str = "-O1",
+                     memlim_mb: int | None = None,
+                     dstep_limit: int = DSTEP_LIMIT) -> SpinRun:
     """Generate one Promela model for ``missions``, compile it once, search every claim.
 
     ``workdir`` must exist and belong to the caller (the model, ``pan.c``, ``pan`` and trails
-    are written there). ``timeout`` bounds each subprocess.
+    are written there). ``timeout`` bounds each subprocess. ``memlim_mb`` compiles ``pan`` with
+    ``-DMEMLIM`` so that a search too big for the machine stops there (its verdict is then
+    None: incomplete) instead of exhausting memory. ``dstep_limit``: see
+    :func:`proofs.export.promela.promela_batch`.
 
     Raises:
         ToolMissing: ``spin`` or ``gcc`` is not installed.
@@ -129,11 +135,13 @@ def spin_check_batch(missions: Sequence[Mission], workdir: Path, *, timeout: flo
         raise ToolMissing("SPIN needs the programs 'spin' and 'gcc' (Debian: apt-get install "
                           "spin gcc)")
     t0 = time.perf_counter()
-    model = promela_batch(missions, local_budgets=local_budgets)
+    model = promela_batch(missions, local_budgets=local_budgets, dstep_limit=dstep_limit)
     (workdir / "model.pml").write_text(model.text)
     t1 = time.perf_counter()
     _run(["spin", "-a", "model.pml"], workdir, timeout)
-    _run(["gcc", optimize, "-w", "-DVECTORSZ=65536", "-o", "pan", "pan.c"], workdir, timeout)
+    memlim = [] if memlim_mb is None else [f"-DMEMLIM={memlim_mb}"]
+    _run(["gcc", optimize, "-w", "-DVECTORSZ=65536", *memlim, "-o", "pan", "pan.c"], workdir,
+         timeout)
     t2 = time.perf_counter()
     verdicts = []
     for m, term, goal in zip(missions, model.terminates, model.goal_never):

@@ -2,7 +2,12 @@
 
 Each row is a control location of one process; leaving it is one ``d_step`` per (outcome,
 new-value vector) that sets the row variable and the new values, then jumps to the target row's
-location. Budget counters are global ``byte``s. A stuck state (pre false, no outcome possible,
+location. SPIN 6 accepts at most about 2,000 ``d_step`` sequences in a model ("d_step sequence
+too long", its ``MAXDSTEP``); a larger model uses ``atomic`` sequences instead
+(:data:`DSTEP_LIMIT`), except for self-loops, which pan rejects as atomic sequences
+when their guard is true. With one process the two reach the same states of the mission: ``atomic``
+only adds the intermediate states inside the sequence, which no claim can tell apart (the
+claims read the row variable, which the sequence sets first). Budget counters are global ``byte``s. A stuck state (pre false, no outcome possible,
 a possible outcome without a successor — :meth:`GuardedMission.stuck`) may also jump to the
 location ``stuck``, which blocks forever; GOAL and GIVEUP rows end the process. Two claims per
 mission:
@@ -28,7 +33,10 @@ from proofs.export.text import PROMELA, render, value_text
 from spec.expr import BoolType, EnumType, IntType
 from spec.model import Mission, Row, RowKind
 
-__all__ = ["PromelaModel", "promela_batch", "to_promela"]
+__all__ = ["DSTEP_LIMIT", "PromelaModel", "promela_batch", "to_promela"]
+
+#: the most ``d_step`` sequences a model gets; above it every transition is ``atomic``
+DSTEP_LIMIT = 2000
 
 
 @dataclass(frozen=True, slots=True)
@@ -45,6 +53,7 @@ class _Writer:
         self.m = mission
         self.p = prefix
         self.g = GuardedMission(mission, local_budgets=local_budgets)
+        self.sequence = "d_step"   # or "atomic" (see DSTEP_LIMIT)
 
     def name(self, var: str) -> str:
         if var.startswith("budget:"):
@@ -102,8 +111,17 @@ class _Writer:
             stmts.append(f"{c} = {c} + 1")
         stmts += [f"{self.name(counter_name(rid))} = 0" for rid in move.resets]
         g = render(guard, PROMELA, self.name)
-        return (f"    :: d_step {{ {g} -> {'; '.join(stmts)} }}; goto {self.label(move.target)}"
+        # a self-loop stays a d_step: pan rejects an atomic one whose guard is true ("has
+        # unconditional self-loop")
+        seq = "d_step" if move.target == row.id else self.sequence
+        return (f"    :: {seq} {{ {g} -> {'; '.join(stmts)} }}; "
+                f"goto {self.label(move.target)}"
                 f"  /* {move.outcome.value}{'' if move.kind == move.outcome.value else ' ' + move.kind} */")
+
+    def transitions(self) -> int:
+        """How many transition sequences :meth:`body` writes."""
+        return sum(1 for row in self.m.rows if not row.terminal for mv in self.g.moves[row.id]
+                   for i in range(len(mv.branches)) if self.option(row, mv, i) is not None)
 
     def body(self) -> list[str]:
         lines: list[str] = []
@@ -123,8 +141,12 @@ class _Writer:
         return lines
 
 
-def promela_batch(missions: Sequence[Mission], *, local_budgets: bool = False) -> PromelaModel:
+def promela_batch(missions: Sequence[Mission], *, local_budgets: bool = False,
+                  dstep_limit: int = DSTEP_LIMIT) -> PromelaModel:
     """One Promela model holding every mission of ``missions`` (see the module docstring).
+
+    Transitions are ``d_step`` sequences while there are at most ``dstep_limit`` of them in
+    the model, ``atomic`` ones otherwise.
 
     Raises:
         ValueError: ``missions`` is empty, or a contract leaves too many vectors to enumerate.
@@ -133,6 +155,9 @@ def promela_batch(missions: Sequence[Mission], *, local_budgets: bool = False) -
         raise ValueError("promela_batch needs at least one mission")
     batch = len(missions) > 1
     writers = [_Writer(m, f"m{k}_", local_budgets) for k, m in enumerate(missions)]
+    if sum(w.transitions() for w in writers) > dstep_limit:
+        for w in writers:
+            w.sequence = "atomic"
     lines = [f"/* aprim: {len(missions)} mission(s), generated from "
              f"{', '.join(m.name for m in missions)} */"]
     if batch:
@@ -163,6 +188,7 @@ def promela_batch(missions: Sequence[Mission], *, local_budgets: bool = False) -
     return PromelaModel("\n".join(lines) + "\n", tuple(terminates), tuple(goal_never))
 
 
-def to_promela(mission: Mission, *, local_budgets: bool = False) -> str:
+def to_promela(mission: Mission, *, local_budgets: bool = False,
+               dstep_limit: int = DSTEP_LIMIT) -> str:
     """The Promela model of one mission (claims ``m0_terminates`` and ``m0_goal_never``)."""
-    return promela_batch([mission], local_budgets=local_budgets).text
+    return promela_batch([mission], local_budgets=local_budgets, dstep_limit=dstep_limit).text

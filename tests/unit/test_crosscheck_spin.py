@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from proofs import check
 from proofs.crosscheck import cvc5_available, cvc5_recheck, spin_available, spin_check_batch
+from proofs.export.promela import DSTEP_LIMIT, promela_batch
 from spec.model import Mission
 from spec.strategies import missions
 from tests.unit.crosscheck_helpers import proved, shipped
@@ -23,8 +24,10 @@ pytestmark = pytest.mark.skipif(not spin_available(),
 _FAST = {"depth": 200_000, "hash_bits": 18, "optimize": "-O0"}
 
 
-def _compare(batch: list[Mission], workdir: Path, seen: Counter[tuple[bool, bool]]) -> None:
-    run = spin_check_batch(batch, workdir, **_FAST)  # type: ignore[arg-type]
+def _compare(batch: list[Mission], workdir: Path, seen: Counter[tuple[bool, bool]],
+             dstep_limit: int = DSTEP_LIMIT) -> None:
+    run = spin_check_batch(batch, workdir, dstep_limit=dstep_limit,
+                           **_FAST)  # type: ignore[arg-type]
     for mission, spin in zip(batch, run.verdicts):
         report = check(mission)
         want = (proved(report, "reachable"), proved(report, "termination"))
@@ -50,6 +53,23 @@ def test_one_mission_model_with_local_budgets(tmp_path: Path) -> None:
         (v,) = run.verdicts
         assert (v.reachable, v.terminates) == (proved(report, "reachable"),
                                                proved(report, "termination"))
+
+
+def test_atomic_transitions_agree_with_d_step(tmp_path: Path) -> None:
+    """A model over the d_step limit is written with atomic sequences (SPIN 6 refuses more
+    than ~2,000 d_steps): with the limit forced to 0, SPIN's verdicts stay those of check."""
+    seen: Counter[tuple[bool, bool]] = Counter()
+    model = promela_batch(shipped(), dstep_limit=0)
+    assert "atomic {" in model.text
+    location = ""
+    for line in model.text.splitlines():   # only self-loops stay d_steps
+        if line.endswith("*/") and ":  /*" in line:
+            location = line.split(":")[0]
+        elif "d_step {" in line:
+            assert line.split("goto ")[1].split()[0] == location, line
+    assert "d_step {" in promela_batch(shipped()).text
+    _compare(shipped(), tmp_path, seen, dstep_limit=0)
+    assert seen == Counter({(True, True): 1, (True, False): 1})
 
 
 def test_random_missions_agree(tmp_path: Path) -> None:
