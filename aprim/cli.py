@@ -136,6 +136,9 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     if args.world or args.run_index is not None or args.keep_faults is not None:
         raise SpecError(Location("<arguments>"), "--world/--run-index/--keep-faults",
                         "only with --backend sim")
+    if args.rates_out:
+        raise SpecError(Location("<arguments>"), "--rates-out", "only with --backend sim (the "
+                        "abstract backend's outcome rates are those of its fault plan)")
     mission = load_mission(resolve_mission_path(args.mission))
     plan = load_fault_plan(args.faults) if args.faults else None
     if args.replay_schedule is not None:
@@ -204,10 +207,16 @@ def _campaign_sim(args: argparse.Namespace) -> int:
                               workers=args.workers, engine=args.engine,
                               step_limit=args.step_limit, progress=_progress_bar(args.runs),
                               replay_hint=hint)
+    if args.rates_out:
+        text = result.rates.rates_yaml(mission.name, f"measured by: {hint} --runs {args.runs}")
+        _write_atomic_bytes(Path(args.rates_out), text.encode())
     if args.json:
         print(result.to_json())
     else:
         print(result.summary_text())
+        if args.rates_out:
+            print(f"measured outcome rates written to {args.rates_out} "
+                  f"(aprim analyze {mission.source} --rates {args.rates_out})")
     return result.exit_code()
 
 
@@ -240,6 +249,9 @@ def _add_campaign(sub: argparse._SubParsersAction[_Parser]) -> None:
     p.add_argument("--trace", metavar="FILE", help="with --replay-schedule: write the trace here")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--junit", metavar="FILE", help="also write a JUnit XML report")
+    p.add_argument("--rates-out", metavar="FILE",
+                   help="sim: write the measured outcome rates and durations as a rates file "
+                   "for 'aprim analyze --rates'")
     p.set_defaults(func=_cmd_campaign)
 
 

@@ -51,7 +51,7 @@ class SimCampaignRun:
                             0, 0.0, time.perf_counter() - t0,
                             tuple(fault_item_json(x) for x in items), keep, (), (), world.name)
         r = run.result
-        outcomes = tuple((m.row, m.primitive, m.outcome) for m in run.measures)
+        outcomes = tuple((m.row, m.primitive, m.outcome, m.sim_seconds) for m in run.measures)
         restores = tuple(m.to_json() for m in run.measures if m.outcome == "fail")
         reason = r.reason if run.conformance.ok else run.conformance.summary()
         check = r.violation.check if r.violation is not None else ""

@@ -1,15 +1,20 @@
-"""What the table predicts from measured outcome rates: an absorbing Markov chain over the model.
+"""Outcome rates a campaign measured, and what the table predicts from them.
 
-A campaign measures, for every action row, how often its primitive ended ok / fail / giveup.
-Those rates turn the proved model (:class:`spec.semantics.Semantics`, its reachable states from
-the initial one) into an absorbing Markov chain: from a state, outcome ``o`` has the row's
-measured probability (renormalised over the outcomes the model allows there), split evenly
-over the successor states ``o`` can lead to; decision rows take their possible outcomes
-evenly (the book mission's guards make them deterministic). GOAL and GIVEUP rows absorb;
-stuck states absorb as failures. The predicted GOAL rate is the probability of absorption in a
-GOAL row from the initial state, solved with a sparse linear system
-``(I − Q) x = r_goal``. Rows never observed fall back to their primitive's rates, then to
-"always ok".
+A simulated campaign records, for every primitive run, its row, primitive, outcome and
+simulated duration. :func:`estimate_rates` counts them into :class:`ObservedRates`, which
+turns into
+
+* a :class:`proofs.rates.Rates` (:meth:`ObservedRates.to_rates`): per row and per primitive
+  the observed outcome frequencies, per row and per primitive the mean simulated duration, so
+  that :func:`proofs.markov.analyze` computes P(GOAL), P(GIVEUP), the expected number of runs
+  and the expected time from what the simulator actually did;
+* a rates file (:meth:`ObservedRates.rates_yaml`, written by ``aprim campaign --backend sim
+  --rates-out FILE``) that ``aprim analyze MISSION --rates FILE`` reads back;
+* the campaign's calibration line (:func:`predicted_goal_rate`): the GOAL probability of that
+  analysis, next to the observed GOAL rate.
+
+Rows a campaign never ran take their primitive's observed rates, then the mission's own, then
+"always ok" (the ``default`` of the rates): an action row nobody saw fail is assumed not to.
 """
 
 from __future__ import annotations
@@ -18,109 +23,105 @@ from collections import Counter
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
+from proofs.markov import analyze
+from proofs.rates import Rates
+from spec.model import Mission, OutcomeRates
 
-from spec.model import Mission, Outcome, RowKind
-from spec.semantics import Semantics, State
+__all__ = ["ObservedRates", "estimate_rates", "predicted_goal_rate"]
 
-__all__ = ["OutcomeRates", "estimate_rates", "predicted_goal_rate"]
+_ALWAYS_OK = OutcomeRates(1.0, 0.0, 0.0)
 
-MAX_STATES = 200_000
+
+def _frequencies(counts: Mapping[str, int]) -> OutcomeRates:
+    n = sum(counts.values())
+    ok, fail = counts.get("ok", 0) / n, counts.get("fail", 0) / n
+    return OutcomeRates(ok, fail, max(0.0, 1.0 - ok - fail))
 
 
 @dataclass(frozen=True, slots=True)
-class OutcomeRates:
-    """Observed outcome counts per row and per primitive name."""
+class ObservedRates:
+    """Observed outcome counts and simulated seconds, per row and per primitive name."""
 
     by_row: Mapping[int, Mapping[str, int]]
     by_primitive: Mapping[str, Mapping[str, int]]
-
-    def of(self, row: int, primitive: str) -> dict[Outcome, float]:
-        counts = self.by_row.get(row) or self.by_primitive.get(primitive) or {"ok": 1}
-        total = sum(counts.values()) or 1
-        return {o: counts.get(o.value, 0) / total for o in Outcome}
+    seconds_by_row: Mapping[int, float]
+    seconds_by_primitive: Mapping[str, float]
 
     def table(self) -> list[tuple[str, int, float, float, float]]:
         """(primitive, runs, ok, fail, giveup) per primitive name, sorted by name."""
         out = []
         for name in sorted(self.by_primitive):
             c = self.by_primitive[name]
-            n = sum(c.values()) or 1
-            out.append((name, sum(c.values()), c.get("ok", 0) / n, c.get("fail", 0) / n,
-                        c.get("giveup", 0) / n))
+            r = _frequencies(c)
+            out.append((name, sum(c.values()), r.ok, r.fail, r.giveup))
         return out
 
+    def to_rates(self) -> Rates:
+        """The observed frequencies and mean durations as rates (see the module docstring)."""
+        rows = tuple((rid, _frequencies(c)) for rid, c in sorted(self.by_row.items()) if c)
+        prims = tuple((p, _frequencies(c)) for p, c in sorted(self.by_primitive.items()) if c)
+        seconds_row, seconds_prim = self.seconds_by_row, self.seconds_by_primitive
+        row_durations = tuple((rid, seconds_row[rid] / sum(c.values()))
+                              for rid, c in sorted(self.by_row.items())
+                              if c and rid in seconds_row)
+        durations = tuple((p, seconds_prim[p] / sum(c.values()))
+                          for p, c in sorted(self.by_primitive.items())
+                          if c and p in seconds_prim)
+        return Rates(default=_ALWAYS_OK, primitives=prims, rows=rows, durations=durations,
+                     row_durations=row_durations)
 
-def estimate_rates(outcomes: Iterable[tuple[int, str, str]]) -> OutcomeRates:
-    """Rates from (row, primitive, outcome) of every primitive run of a campaign."""
+    def rates_yaml(self, mission: str, source: str) -> str:
+        """A rates file (:mod:`proofs.rates`) of :meth:`to_rates`, with the counts as comments."""
+        rates = self.to_rates()
+
+        def line(key: str, r: OutcomeRates, counts: Mapping[str, int]) -> str:
+            n = sum(counts.values())
+            seen = ", ".join(f"{o} {counts.get(o, 0)}" for o in ("ok", "fail", "giveup"))
+            return (f"  {key}: {{ok: {r.ok!r}, fail: {r.fail!r}, giveup: {r.giveup!r}}}"
+                    f"  # {n} runs: {seen}")
+
+        out = [f"# outcome rates of mission {mission} as a campaign measured them",
+               f"# {source}",
+               "# rows the campaign never ran: their primitive's rates, the mission's, then",
+               "# 'default' (always ok).",
+               "kind: rates",
+               "default: {ok: 1.0, fail: 0.0, giveup: 0.0}"]
+        if rates.primitives:
+            out.append("primitives:")
+            out += [line(p, r, self.by_primitive[p]) for p, r in rates.primitives]
+        if rates.rows:
+            out.append("rows:")
+            out += [line(str(rid), r, self.by_row[rid]) for rid, r in rates.rows]
+        if rates.durations:
+            out.append("durations:   # mean simulated seconds per run")
+            out += [f"  {p}: {d!r}" for p, d in rates.durations]
+        if rates.row_durations:
+            out.append("row_durations:")
+            out += [f"  {rid}: {d!r}" for rid, d in rates.row_durations]
+        return "\n".join(out) + "\n"
+
+
+def estimate_rates(outcomes: Iterable[tuple[int, str, str, float]]) -> ObservedRates:
+    """Rates from (row, primitive, outcome, simulated seconds) of every primitive run."""
     by_row: dict[int, Counter[str]] = {}
     by_prim: dict[str, Counter[str]] = {}
-    for row, prim, outcome in outcomes:
+    sec_row: Counter[int] = Counter()
+    sec_prim: Counter[str] = Counter()
+    for row, prim, outcome, seconds in outcomes:
         by_row.setdefault(row, Counter())[outcome] += 1
         by_prim.setdefault(prim, Counter())[outcome] += 1
-    return OutcomeRates({r: dict(c) for r, c in by_row.items()},
-                        {p: dict(c) for p, c in by_prim.items()})
+        sec_row[row] += seconds
+        sec_prim[prim] += seconds
+    return ObservedRates({r: dict(c) for r, c in by_row.items()},
+                         {p: dict(c) for p, c in by_prim.items()},
+                         dict(sec_row), dict(sec_prim))
 
 
-def predicted_goal_rate(mission: Mission, rates: OutcomeRates) -> float:
-    """P(the run ends in a GOAL row) under ``rates`` (see the module docstring).
+def predicted_goal_rate(mission: Mission, rates: ObservedRates) -> float:
+    """P(the run ends in a GOAL row) under ``rates``: :func:`proofs.markov.analyze` of
+    :meth:`ObservedRates.to_rates`.
 
     Raises:
-        ValueError: the model has more than 200,000 reachable states.
+        proofs.markov.StateSpaceTooLarge: the model has too many reachable states.
     """
-    sem = Semantics(mission)
-    init = sem.initial()
-    index: dict[State, int] = {init: 0}
-    order = [init]
-    rows_i: list[int] = []
-    cols_i: list[int] = []
-    vals: list[float] = []
-    goal_p: dict[int, float] = {}
-    k = 0
-    while k < len(order):
-        s = order[k]
-        row = mission.row(s.row)
-        if row.kind in (RowKind.GOAL, RowKind.GIVEUP):
-            if row.kind is RowKind.GOAL:
-                goal_p[k] = 1.0
-            k += 1
-            continue
-        steps = list(sem.steps(s))
-        allowed = sorted({st.outcome for st in steps}, key=list(Outcome).index)
-        if row.kind is RowKind.ACTION:
-            p = rates.of(row.id, row.primitive)
-            weight = {o: p[o] for o in allowed}
-        else:
-            weight = {o: 1.0 for o in allowed}
-        total = sum(weight.values())
-        if total <= 0:  # the measured outcomes are all impossible here: spread evenly
-            weight, total = {o: 1.0 for o in allowed}, float(len(allowed))
-        for o in allowed:
-            targets = [st.target for st in steps if st.outcome is o]
-            share = weight[o] / total / len(targets)
-            for t in targets:
-                j = index.get(t)
-                if j is None:
-                    if len(order) >= MAX_STATES:
-                        raise ValueError(f"more than {MAX_STATES} reachable states")
-                    j = index[t] = len(order)
-                    order.append(t)
-                rows_i.append(k)
-                cols_i.append(j)
-                vals.append(share)
-        k += 1
-    n = len(order)
-    q = sp.csr_matrix((vals, (rows_i, cols_i)), shape=(n, n))
-    absorbing = np.zeros(n, dtype=bool)
-    for i, s in enumerate(order):
-        if mission.row(s.row).kind in (RowKind.GOAL, RowKind.GIVEUP):
-            absorbing[i] = True
-    # x = Q x for transient states, x = 1 at GOAL, 0 at GIVEUP.
-    b = np.zeros(n)
-    for i, v in goal_p.items():
-        b[i] = v
-    a = sp.identity(n, format="csr") - sp.diags((~absorbing).astype(float)) @ q
-    x = spla.spsolve(a.tocsc(), b)
-    return float(np.clip(x[0], 0.0, 1.0))
+    return analyze(mission, rates.to_rates()).p_goal

@@ -44,7 +44,7 @@ class WorldRun:
     wall_seconds: float
     faults: tuple[dict[str, Any], ...]  # the drawn fault list (JSON), before any keep
     kept: tuple[int, ...] | None
-    outcomes: tuple[tuple[int, str, str], ...]   # (row, primitive, outcome) per primitive run
+    outcomes: tuple[tuple[int, str, str, float], ...]   # (row, primitive, outcome, sim s) per run
     restores: tuple[dict[str, Any], ...]         # one per Fail: the simulator's measurement
     world: str = ""
     check: str = ""                     # the failed monitor check, if a violation

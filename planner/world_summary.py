@@ -9,7 +9,7 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
-from planner.calibration import OutcomeRates
+from planner.calibration import ObservedRates
 from planner.campaign import wilson
 from planner.world_campaign import ShrunkRun, WorldRun
 
@@ -25,7 +25,7 @@ class WorldCampaignResult:
     workers: int
     engine: str
     seconds: float
-    rates: OutcomeRates
+    rates: ObservedRates
     predicted_goal: float | None
     shrunk: tuple[ShrunkRun, ...]
     replay_hint: str = ""    # command prefix: append "--run-index I --keep-faults ..."

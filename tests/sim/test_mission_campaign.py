@@ -8,13 +8,23 @@ outcome rates are printed. A two-run smoke test runs in the default tier.
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
 from aprim.sim_campaign import run_sim_campaign
 from planner.verification import verify
+from proofs.markov import analyze
+from proofs.rates import load_rates
 from sim.world import World
 from spec.bundled import resolve_mission_path
 from spec.loader import load_mission
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _campaign(office: World, runs: int, seed: int, workers: int):  # type: ignore[no-untyped-def]
@@ -37,10 +47,44 @@ def _assert_clean(result) -> None:  # type: ignore[no-untyped-def]
     assert result.predicted_goal is not None
 
 
-def test_sim_campaign_smoke(office: World) -> None:
+def test_sim_campaign_smoke(office: World, tmp_path: Path) -> None:
     # two workers after this process has rendered (other tests): the pool must not fork a
     # process that holds an EGL context (it hangs); it spawns
-    _assert_clean(_campaign(office, 2, seed=3, workers=2))
+    result = _campaign(office, 2, seed=3, workers=2)
+    _assert_clean(result)
+    # the measured rates, as the rates file --rates-out writes, give the same prediction
+    path = tmp_path / "measured.yaml"
+    path.write_text(result.rates.rates_yaml(result.mission, "test"))
+    mission = load_mission(resolve_mission_path("book_fetch"))
+    analysis = analyze(mission, load_rates(path))
+    assert analysis.p_goal == pytest.approx(result.predicted_goal, abs=1e-12)
+    assert analysis.expected_time is not None and analysis.expected_time > 0
+
+
+@pytest.mark.slow
+def test_campaign_rates_out_feeds_analyze(tmp_path: Path) -> None:
+    """The command-line path: aprim campaign --backend sim --rates-out, then aprim analyze."""
+    rates = tmp_path / "measured.yaml"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    camp = subprocess.run([sys.executable, "-m", "aprim", "campaign", "book_fetch", "--backend",
+                           "sim", "--runs", "2", "--seed", "5", "--rates-out", str(rates)],
+                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=1200)
+    assert camp.returncode in (0, 1), camp.stderr
+    assert f"written to {rates}" in camp.stdout
+    ana = subprocess.run([sys.executable, "-m", "aprim", "analyze", "book_fetch", "--rates",
+                          str(rates), "--json"], capture_output=True, text=True, cwd=tmp_path,
+                         env=env, timeout=300)
+    assert ana.returncode == 0, ana.stderr
+    got = json.loads(ana.stdout)
+    predicted = float(camp.stdout.split("the table predicts ")[1].split()[0])
+    assert got["p_goal"] == pytest.approx(predicted, abs=5e-4)   # printed with 3 decimals
+    # a mean duration for every primitive the runs reached; a row whose primitive no run
+    # reached has none (its time is then n/a, not invented)
+    measured = dict(load_rates(rates).durations)
+    mission = load_mission(resolve_mission_path("book_fetch"))
+    assert all(mission.row(r).primitive not in measured for r in got["missing_durations"])
+    assert got["expected_time"] is not None or got["missing_durations"]
+    assert measured and all(d > 0 for d in measured.values())
 
 
 @pytest.mark.slow
