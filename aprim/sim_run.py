@@ -128,7 +128,7 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
         notes.append("forced: " + ", ".join(f"run {k} {o} at {t:.1f} s" for k, o, t in forced))
     return write_run_report(out, ReportInputs(check=check, pictures=media.pictures,
                                               frames=media.frames, video=media.video,
-                                              notes=tuple(notes)))
+                                              notes=tuple(notes), status=status))
 
 
 # ------------------------------------------------------------------ the command line's side

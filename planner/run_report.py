@@ -36,6 +36,9 @@ class ReportInputs:
     frames: Sequence[tuple[str, str]] = ()
     video: str | None = None
     notes: Sequence[str] = field(default_factory=tuple)
+    #: the run's verdict when it differs from the trace's end status (e.g. the executor ended
+    #: in GOAL but the run was not a path of the model): the header shows this one
+    status: str | None = None
 
 
 def _e(text: object) -> str:
@@ -100,7 +103,7 @@ def write_run_report(run_dir: str | Path, inputs: ReportInputs) -> Path:
     root = Path(run_dir)
     trace = read_trace(root / inputs.trace)
     head, end = trace.header, trace.end
-    status = str(end.get("status", "?"))
+    status = inputs.status or str(end.get("status", "?"))
     colour = "#2e7d32" if status == "goal" else "#c62828"
     verified = "verified" if head.get("verified") else "UNVERIFIED"
     video = ""

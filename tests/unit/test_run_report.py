@@ -36,3 +36,15 @@ def test_report_refuses_a_bad_trace(tmp_path: Path) -> None:
     with pytest.raises(SpecError):
         write_run_report(tmp_path, ReportInputs())
     assert not (tmp_path / "report.html").exists()
+
+
+def test_header_shows_the_runs_verdict_over_the_traces_status(tmp_path: Path) -> None:
+    """A run the executor ended in GOAL but that was not a path of the model is a violation:
+    the header says so, not GOAL."""
+    mission = load_mission("spec/missions/book_fetch.yaml")
+    run_abstract(mission, seed=0, trace_path=tmp_path / "trace.jsonl")
+    page = write_run_report(tmp_path, ReportInputs(status="violation")).read_text()
+    header = page.split("<h1>")[1].split("</h1>")[0]
+    assert "VIOLATION" in header and "GOAL" not in header
+    plain = write_run_report(tmp_path, ReportInputs()).read_text()
+    assert "GOAL" in plain.split("<h1>")[1].split("</h1>")[0]
