@@ -33,6 +33,7 @@ import numpy.typing as npt
 from primitives.base import ActionPrimitive, Call, Status
 from primitives.manipulation.arm_kinematics import tool_pose
 from primitives.manipulation.grasp_monitor import GraspMonitor
+from primitives.manipulation.keyframe_tick import tick_motion
 from primitives.manipulation.motion_player import (
     BookEstimate,
     MotionPlayer,
@@ -195,23 +196,17 @@ class PickOut(ActionPrimitive):
         if player is None or self.book is None:
             self._message = "no estimate of the book's pose to pick from"
             return Status.FAIL
-        if self.robot.time - self._t0 > self.max_seconds:
-            self._message = f"still picking after {self.max_seconds:.0f} s"
-            player.stop()
-            return Status.GIVEUP
-        result = player.tick()
-        if result is TickResult.PLAN_FAILED:
-            self._message = player.message
-            return Status.FAIL
-        if result is TickResult.RUNNING:
-            return Status.RUNNING
-        seg = player.last
+        tick = tick_motion(player, self.robot.time - self._t0, self.max_seconds, "picking")
+        if tick.status is not None:
+            self._message = tick.message or self._message
+            return tick.status
+        seg = tick.segment
         assert seg is not None
         self.keyframes_done.append(seg.keyframe.name)
         verdict = self._expect(seg.keyframe)
         if verdict is not Status.RUNNING:
             return verdict
-        if result is TickResult.DONE:
+        if tick.done:
             self.held = self.book
             self._message = "book held in the carry posture"
             return Status.SUCCESS

@@ -20,6 +20,7 @@ from collections.abc import Callable, Mapping, Sequence
 
 from primitives.base import ActionPrimitive, Call, Status
 from primitives.manipulation.grasp_monitor import GraspMonitor
+from primitives.manipulation.keyframe_tick import tick_motion
 from primitives.manipulation.motion_player import BookEstimate, MotionPlayer, TickResult
 from primitives.manipulation.motions import RELEASE_MOTION, Expect, Keyframe
 from primitives.robot import Robot
@@ -93,17 +94,11 @@ class Release(ActionPrimitive):
             if report is None or not report.held:
                 self._message = "no book in the hand to put down"
                 return Status.FAIL
-        if self.robot.time - self._t0 > self.max_seconds:
-            self._message = f"still releasing after {self.max_seconds:.0f} s"
-            player.stop()
-            return Status.GIVEUP
-        result = player.tick()
-        if result is TickResult.PLAN_FAILED:
-            self._message = player.message
-            return Status.FAIL
-        if result is TickResult.RUNNING:
-            return Status.RUNNING
-        seg = player.last
+        tick = tick_motion(player, self.robot.time - self._t0, self.max_seconds, "releasing")
+        if tick.status is not None:
+            self._message = tick.message or self._message
+            return tick.status
+        seg = tick.segment
         assert seg is not None
         kf = seg.keyframe
         self.keyframes_done.append(kf.name)
@@ -122,7 +117,7 @@ class Release(ActionPrimitive):
         elif kf.expect is Expect.CLEAR and any(self.robot.hand_state().finger_contacts):
             self._message = f"the hand still touches something after {kf.name}"
             return Status.FAIL
-        if result is TickResult.DONE:
+        if tick.done:
             stowed = self.robot.description.arm_stowed
             q = self.robot.arm_state().positions
             if max(abs(a - b) for a, b in zip(q, stowed)) > STOW_TOLERANCE:
