@@ -105,16 +105,15 @@ def estimate_rates(outcomes: Iterable[tuple[int, str, str, float]]) -> ObservedR
     """Rates from (row, primitive, outcome, simulated seconds) of every primitive run."""
     by_row: dict[int, Counter[str]] = {}
     by_prim: dict[str, Counter[str]] = {}
-    sec_row: Counter[int] = Counter()
-    sec_prim: Counter[str] = Counter()
+    sec_row: dict[int, float] = {}
+    sec_prim: dict[str, float] = {}
     for row, prim, outcome, seconds in outcomes:
         by_row.setdefault(row, Counter())[outcome] += 1
         by_prim.setdefault(prim, Counter())[outcome] += 1
-        sec_row[row] += seconds
-        sec_prim[prim] += seconds
+        sec_row[row] = sec_row.get(row, 0.0) + seconds
+        sec_prim[prim] = sec_prim.get(prim, 0.0) + seconds
     return ObservedRates({r: dict(c) for r, c in by_row.items()},
-                         {p: dict(c) for p, c in by_prim.items()},
-                         dict(sec_row), dict(sec_prim))
+                         {p: dict(c) for p, c in by_prim.items()}, sec_row, sec_prim)
 
 
 def predicted_goal_rate(mission: Mission, rates: ObservedRates) -> float:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.calibration import OutcomeRates, predicted_goal_rate
+from planner.calibration import ObservedRates, predicted_goal_rate
 from planner.campaign import run_campaign
 from planner.compiled import CompiledMission
 from planner.conformance import check_conformance
@@ -63,12 +63,12 @@ def test_giveup_is_recorded_not_held_to_the_frame_rule() -> None:
 
 def test_markov_prediction_matches_an_abstract_campaign() -> None:
     m = _book()
-    rates = OutcomeRates({}, {p: {"ok": 7, "fail": 3} for p in PRIMS})
+    rates = ObservedRates({}, {p: {"ok": 7, "fail": 3} for p in PRIMS}, {}, {})
     predicted = predicted_goal_rate(m, rates)
     observed = run_campaign(m, 2000, seed=2, fault_plan=Rates.failure(0.3))
     assert abs(predicted - observed.goal_rate) < 0.035, (predicted, observed.goal_rate)
-    assert predicted_goal_rate(m, OutcomeRates({}, {})) == pytest.approx(1.0)
-    never = OutcomeRates({}, {"SEARCH": {"fail": 1}})
+    assert predicted_goal_rate(m, ObservedRates({}, {}, {}, {})) == pytest.approx(1.0)
+    never = ObservedRates({}, {"SEARCH": {"fail": 1}}, {}, {})
     assert predicted_goal_rate(m, never) == pytest.approx(0.0)
 
 
