@@ -11,32 +11,25 @@ import json
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NoReturn
 
+from aprim.cli_support import (
+    EXIT_OK,
+    EXIT_REFUTED,
+    EXIT_UNKNOWN,
+    EXIT_USAGE,
+    Parser,
+    Subparsers,
+    int_at_least,
+    keep_list,
+    positive_float,
+    positive_int,
+    progress_bar,
+    seed,
+    write_atomic_bytes,
+)
 from spec.errors import Location, MissionError, SpecError
 
-__all__ = ["main"]
-
-EXIT_OK, EXIT_REFUTED, EXIT_USAGE, EXIT_UNKNOWN = 0, 1, 2, 3
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse that reports usage errors on one line, as SpecError does for files."""
-
-    def error(self, message: str) -> NoReturn:
-        sys.stderr.write(f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
-        raise SystemExit(EXIT_USAGE)
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be positive: {text!r}")
-    return value
-
+__all__ = ["EXIT_OK", "EXIT_REFUTED", "EXIT_UNKNOWN", "EXIT_USAGE", "build_parser", "main"]
 
 # ------------------------------------------------------------------ check
 
@@ -61,7 +54,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return report.exit_code()
 
 
-def _add_check(sub: argparse._SubParsersAction[_Parser]) -> None:
+def _add_check(sub: Subparsers) -> None:
     p = sub.add_parser("check", help="prove a mission's obligations with z3 (or the explicit engine)",
                        description="Check a mission file: well-formed, GOAL reachable, no stuck "
                        "row, termination, goal condition, invariants.")
@@ -70,59 +63,12 @@ def _add_check(sub: argparse._SubParsersAction[_Parser]) -> None:
     p.add_argument("--engine", choices=("z3", "explicit"), default="z3")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--out", metavar="DIR", help="write certificates, SMT-LIB2 and counterexamples")
-    p.add_argument("--timeout", type=_positive_float, metavar="S",
+    p.add_argument("--timeout", type=positive_float, metavar="S",
                    help="seconds per obligation; past it the verdict is UNKNOWN (exit 3)")
     p.set_defaults(func=_cmd_check)
 
 
 # ------------------------------------------------------------------ campaign / replay / run
-
-
-def _int_at_least(low: int, what: str) -> Callable[[str], int]:
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
-        if value < low:
-            raise argparse.ArgumentTypeError(f"{what}: {text!r}")
-        return value
-
-    return parse
-
-
-_positive_int = _int_at_least(1, "must be at least 1")
-_seed = _int_at_least(0, "a seed is not negative")
-
-
-def _progress_bar(total: int) -> Callable[[int, int], None] | None:
-    if not sys.stderr.isatty():
-        return None
-
-    def show(done: int, _total: int) -> None:
-        width = 40
-        filled = int(width * done / max(total, 1))
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
-        if done >= total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-    return show
-
-
-def _write_atomic_bytes(path: Path, data: bytes) -> None:
-    import os
-    import tempfile
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _cmd_campaign(args: argparse.Namespace) -> int:
@@ -154,27 +100,14 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     result = run_campaign(mission, args.runs, seed=args.seed, workers=args.workers,
                           backend=args.backend, engine=args.engine, fault_plan=plan,
                           unverified=args.unverified, step_limit=args.step_limit,
-                          progress=_progress_bar(args.runs))
+                          progress=progress_bar(args.runs))
     if args.junit:
-        _write_atomic_bytes(Path(args.junit), result.to_junit().encode())
+        write_atomic_bytes(Path(args.junit), result.to_junit().encode())
     if args.json:
         print(result.to_json())
     else:
         print(result.summary_text())
     return result.exit_code()
-
-
-def _keep_list(text: str) -> tuple[int, ...]:
-    if text == "none":
-        return ()
-    try:
-        out = tuple(int(x) for x in text.split(","))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected fault indices like 0,2 or 'none': {text!r}"
-                                         ) from None
-    if any(x < 0 for x in out):
-        raise argparse.ArgumentTypeError(f"fault indices are not negative: {text!r}")
-    return out
 
 
 def _campaign_sim(args: argparse.Namespace) -> int:
@@ -205,11 +138,11 @@ def _campaign_sim(args: argparse.Namespace) -> int:
             + (f" --world {args.world}" if args.world else ""))
     result = run_sim_campaign(mission, world, args.runs, args.seed, verification=v,
                               workers=args.workers, engine=args.engine,
-                              step_limit=args.step_limit, progress=_progress_bar(args.runs),
+                              step_limit=args.step_limit, progress=progress_bar(args.runs),
                               replay_hint=hint)
     if args.rates_out:
         text = result.rates.rates_yaml(mission.name, f"measured by: {hint} --runs {args.runs}")
-        _write_atomic_bytes(Path(args.rates_out), text.encode())
+        write_atomic_bytes(Path(args.rates_out), text.encode())
     if args.json:
         print(result.to_json())
     else:
@@ -220,30 +153,30 @@ def _campaign_sim(args: argparse.Namespace) -> int:
     return result.exit_code()
 
 
-def _add_campaign(sub: argparse._SubParsersAction[_Parser]) -> None:
+def _add_campaign(sub: Subparsers) -> None:
     p = sub.add_parser("campaign", help="run many missions with injected failures",
                        description="Run N seeded missions with random failures on the abstract "
                        "backend; report outcomes, GOAL rate with its 95% interval, edge coverage "
                        "and shrunk violations.")
     p.add_argument("mission", nargs="?", default="book_fetch",
                    help="mission file, or the name of a bundled mission (default: book_fetch)")
-    p.add_argument("--runs", type=_positive_int, default=1000)
-    p.add_argument("--seed", type=_seed, default=0)
-    p.add_argument("--workers", type=_positive_int, default=1)
+    p.add_argument("--runs", type=positive_int, default=1000)
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--workers", type=positive_int, default=1)
     p.add_argument("--backend", choices=("abstract", "sim"), default="abstract",
                    help="abstract (default): contract-faithful primitives; sim: MuJoCo runs "
                    "with random worlds and faults drawn from the seed")
     p.add_argument("--world", metavar="WORLD", help="sim: base world (default: office)")
-    p.add_argument("--run-index", type=_int_at_least(0, "not negative"), metavar="I",
+    p.add_argument("--run-index", type=int_at_least(0, "not negative"), metavar="I",
                    help="sim: run only campaign run I (with --seed: the campaign's seed)")
-    p.add_argument("--keep-faults", type=_keep_list, metavar="I,J",
+    p.add_argument("--keep-faults", type=keep_list, metavar="I,J",
                    help="sim, with --run-index: keep only these of the run's drawn faults")
     p.add_argument("--engine", choices=("local", "ray"), default="local",
                    help="local processes, or a Ray cluster (pip install 'aprim[ray]')")
     p.add_argument("--faults", metavar="PLAN", help="fault plan file (default: 30%% Fail each)")
     p.add_argument("--unverified", action="store_true",
                    help="run even if the mission does not prove (marks every trace)")
-    p.add_argument("--step-limit", type=_positive_int, metavar="N")
+    p.add_argument("--step-limit", type=positive_int, metavar="N")
     p.add_argument("--replay-schedule", metavar="OUTCOMES",
                    help="run once with this outcome schedule, e.g. ok,fail,ok (with --seed)")
     p.add_argument("--trace", metavar="FILE", help="with --replay-schedule: write the trace here")
@@ -263,7 +196,7 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     return result.exit_code()
 
 
-def _add_replay(sub: argparse._SubParsersAction[_Parser]) -> None:
+def _add_replay(sub: Subparsers) -> None:
     p = sub.add_parser("replay", help="re-run a recorded trace and report the first divergence")
     p.add_argument("trace", help="a JSON-lines trace written by a run")
     p.set_defaults(func=_cmd_replay)
@@ -309,7 +242,7 @@ def _run_sim(args: argparse.Namespace) -> int:
     return sim_run_main(job, stream=sys.stderr, stdout=sys.stdout)
 
 
-def _add_run(sub: argparse._SubParsersAction[_Parser]) -> None:
+def _add_run(sub: Subparsers) -> None:
     p = sub.add_parser("run", help="check, plan and execute a mission (in MuJoCo by default)",
                        description="Check the mission, then run it with the decision program. "
                        "--backend sim (default) executes every primitive in MuJoCo and writes "
@@ -322,7 +255,7 @@ def _add_run(sub: argparse._SubParsersAction[_Parser]) -> None:
     p.add_argument("--backend", choices=("sim", "abstract"), default="sim")
     p.add_argument("--world", metavar="WORLD",
                    help="world file or shipped world name (sim; default: office)")
-    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--seed", type=seed, default=0)
     p.add_argument("--faults", metavar="PLAN",
                    help="fault plan: sim-faults YAML for sim (docs/mission.md), a planner plan "
                    "for abstract (default: nominal robot / 30%% Fail each)")
@@ -330,7 +263,7 @@ def _add_run(sub: argparse._SubParsersAction[_Parser]) -> None:
                    help="sim: force the outcome pattern of a counterexample file written by "
                    "'aprim check --out' (use with --unverified for a refuted mission)")
     p.add_argument("--unverified", action="store_true")
-    p.add_argument("--step-limit", type=_positive_int, metavar="N")
+    p.add_argument("--step-limit", type=positive_int, metavar="N")
     p.add_argument("--out", metavar="DIR", default="runs/latest")
     p.set_defaults(func=_cmd_run)
 
@@ -361,12 +294,12 @@ def _cmd_export(args: argparse.Namespace) -> int:
     if args.out is None:
         sys.stdout.write(data if isinstance(data, str) else data.decode())
         return EXIT_OK
-    _write_atomic_bytes(Path(args.out), data if isinstance(data, bytes) else data.encode())
+    write_atomic_bytes(Path(args.out), data if isinstance(data, bytes) else data.encode())
     print(f"wrote {args.to} to {args.out}")
     return EXIT_OK
 
 
-def _add_export(sub: argparse._SubParsersAction[_Parser]) -> None:
+def _add_export(sub: Subparsers) -> None:
     p = sub.add_parser("export", help="export a mission for SPIN, PRISM/Storm, SMT solvers, Graphviz",
                        description="Write the mission as Promela (SPIN), PRISM (DTMC with rates, "
                        "MDP without), SMT-LIB2 obligations, Graphviz DOT or a PNG/SVG picture.")
@@ -392,7 +325,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _add_analyze(sub: argparse._SubParsersAction[_Parser]) -> None:
+def _add_analyze(sub: Subparsers) -> None:
     p = sub.add_parser("analyze", help="probability of GOAL, expected runs and time, worst case",
                        description="Exact absorbing-Markov-chain analysis of the mission under "
                        "per-primitive outcome rates, and the longest run the budgets allow.")
@@ -420,7 +353,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _add_view(sub: argparse._SubParsersAction[_Parser]) -> None:
+def _add_view(sub: Subparsers) -> None:
     p = sub.add_parser("view", help="write PNG snapshots of a world (or open the MuJoCo viewer)",
                        description="Render a world: overview, top-down map, hand and base camera.")
     p.add_argument("world", nargs="?", default="office",
@@ -455,7 +388,7 @@ def _cmd_plan_path(args: argparse.Namespace) -> int:
     return EXIT_OK if result.ok else EXIT_REFUTED
 
 
-def _add_plan_path(sub: argparse._SubParsersAction[_Parser]) -> None:
+def _add_plan_path(sub: Subparsers) -> None:
     p = sub.add_parser("plan-path", help="plan MOVE_TO's path on the RGVG and draw it",
                        description="Plan on the Reduced Generalized Voronoi Graph of the map the "
                        "robot is given and write a top-down picture: map, GVG, RGVG, path.")
@@ -470,7 +403,7 @@ def _add_plan_path(sub: argparse._SubParsersAction[_Parser]) -> None:
 
 # ------------------------------------------------------------------ main
 
-_COMMANDS: tuple[Callable[[argparse._SubParsersAction[_Parser]], None], ...] = (
+_COMMANDS: tuple[Callable[[Subparsers], None], ...] = (
     _add_check,
     _add_run,
     _add_campaign,
@@ -482,12 +415,12 @@ _COMMANDS: tuple[Callable[[argparse._SubParsersAction[_Parser]], None], ...] = (
 )
 
 
-def build_parser() -> _Parser:
-    parser = _Parser(prog="aprim", description="Verified action-primitive missions.")
+def build_parser() -> Parser:
+    parser = Parser(prog="aprim", description="Verified action-primitive missions.")
     from aprim import __version__
 
     parser.add_argument("--version", action="version", version=f"aprim {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True
     for add in _COMMANDS:
         add(sub)
