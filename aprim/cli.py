@@ -7,11 +7,11 @@ Exit codes: 0 success (all proved), 1 something refuted / a run that did not rea
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from aprim import cmd_check
 from aprim.cli_support import (
     EXIT_OK,
     EXIT_REFUTED,
@@ -21,7 +21,6 @@ from aprim.cli_support import (
     Subparsers,
     int_at_least,
     keep_list,
-    positive_float,
     positive_int,
     progress_bar,
     seed,
@@ -30,43 +29,6 @@ from aprim.cli_support import (
 from spec.errors import Location, MissionError, SpecError
 
 __all__ = ["EXIT_OK", "EXIT_REFUTED", "EXIT_UNKNOWN", "EXIT_USAGE", "build_parser", "main"]
-
-# ------------------------------------------------------------------ check
-
-
-def _cmd_check(args: argparse.Namespace) -> int:
-    from spec.bundled import resolve_mission_path
-    from spec.loader import load_mission
-
-    mission = load_mission(resolve_mission_path(args.mission))
-    from proofs import check, to_smtlib
-    from proofs.report import report_json, report_text, write_out_dir
-
-    report = check(mission, engine=args.engine, timeout=args.timeout)
-    if args.out is not None:
-        write_out_dir(report, Path(args.out), to_smtlib(mission))
-    if args.json:
-        print(json.dumps(report_json(report), indent=2))
-    else:
-        print(report_text(report, color=sys.stdout.isatty()))
-        if args.out is not None:
-            print(f"wrote certificates, SMT-LIB2 obligations and counterexamples to {args.out}")
-    return report.exit_code()
-
-
-def _add_check(sub: Subparsers) -> None:
-    p = sub.add_parser("check", help="prove a mission's obligations with z3 (or the explicit engine)",
-                       description="Check a mission file: well-formed, GOAL reachable, no stuck "
-                       "row, termination, goal condition, invariants.")
-    p.add_argument("mission", nargs="?", default="book_fetch",
-                   help="mission file, or the name of a bundled mission (default: book_fetch)")
-    p.add_argument("--engine", choices=("z3", "explicit"), default="z3")
-    p.add_argument("--json", action="store_true", help="print the report as JSON")
-    p.add_argument("--out", metavar="DIR", help="write certificates, SMT-LIB2 and counterexamples")
-    p.add_argument("--timeout", type=positive_float, metavar="S",
-                   help="seconds per obligation; past it the verdict is UNKNOWN (exit 3)")
-    p.set_defaults(func=_cmd_check)
-
 
 # ------------------------------------------------------------------ campaign / replay / run
 
@@ -404,7 +366,7 @@ def _add_plan_path(sub: Subparsers) -> None:
 # ------------------------------------------------------------------ main
 
 _COMMANDS: tuple[Callable[[Subparsers], None], ...] = (
-    _add_check,
+    cmd_check.add_check,
     _add_run,
     _add_campaign,
     _add_replay,
