@@ -1,0 +1,95 @@
+"""``aprim run`` and ``aprim replay``: execute one mission (MuJoCo or abstract), re-run a trace.
+
+The sim path is in :mod:`aprim.sim_run`, the abstract one in :mod:`planner.abstract_run`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from aprim.cli_support import EXIT_OK, EXIT_REFUTED, Subparsers, positive_int, seed
+from spec.errors import Location, SpecError
+
+__all__ = ["add_replay", "add_run"]
+
+
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from planner.replay import replay
+
+    result = replay(args.trace)
+    print(result.summary_text())
+    return result.exit_code()
+
+
+def add_replay(sub: Subparsers) -> None:
+    p = sub.add_parser("replay", help="re-run a recorded trace and report the first divergence")
+    p.add_argument("trace", help="a JSON-lines trace written by a run")
+    p.set_defaults(func=_cmd_replay)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    if args.backend == "abstract":
+        return _run_abstract(args)
+    return _run_sim(args)
+
+
+def _run_abstract(args: argparse.Namespace) -> int:
+    from planner.abstract_run import run_abstract
+    from planner.fault_plans import load_fault_plan
+    from spec.bundled import resolve_mission_path
+    from spec.loader import load_mission
+
+    if args.replay or args.world:
+        raise SpecError(Location("<arguments>"), "--replay" if args.replay else "--world",
+                        "only with --backend sim")
+    mission = load_mission(resolve_mission_path(args.mission or "book_fetch"))
+    plan = load_fault_plan(args.faults) if args.faults else None
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    trace = out / "trace.jsonl"
+    run = run_abstract(mission, seed=args.seed, fault_plan=plan, unverified=args.unverified,
+                       step_limit=args.step_limit, trace_path=trace)
+    r = run.result
+    for rec in r.records:
+        label = f"{rec.primitive}({rec.param})" if rec.param else rec.primitive
+        nxt = "" if rec.next_row is None else f" -> row {rec.next_row}"
+        print(f"  step {rec.index:3d}  row {rec.row:3d} {label:<24} {rec.outcome.value}{nxt}")
+    print(f"{r.status.value}: {r.reason} ({r.steps} steps, seed {r.seed}); trace: {trace}")
+    return EXIT_OK if r.status.value == "goal" else EXIT_REFUTED
+
+
+def _run_sim(args: argparse.Namespace) -> int:
+    from aprim.sim_run import prepare_sim_run, sim_run_main
+
+    job = prepare_sim_run(args.mission, world=args.world, seed=args.seed, faults=args.faults,
+                          replay=args.replay, unverified=args.unverified,
+                          step_limit=args.step_limit, out=Path(args.out))
+    return sim_run_main(job, stream=sys.stderr, stdout=sys.stdout)
+
+
+def add_run(sub: Subparsers) -> None:
+    p = sub.add_parser("run", help="check, plan and execute a mission (in MuJoCo by default)",
+                       description="Check the mission, then run it with the decision program. "
+                       "--backend sim (default) executes every primitive in MuJoCo and writes "
+                       "OUT/trace.jsonl, check.json, map.png, hand-camera frames, run.gif and "
+                       "report.html; --backend abstract runs contract-faithful primitives under "
+                       "a planner fault plan and writes the trace.")
+    p.add_argument("mission", nargs="?", default=None,
+                   help="mission file or bundled name (default: book_fetch, or the "
+                   "counterexample's mission with --replay)")
+    p.add_argument("--backend", choices=("sim", "abstract"), default="sim")
+    p.add_argument("--world", metavar="WORLD",
+                   help="world file or shipped world name (sim; default: office)")
+    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--faults", metavar="PLAN",
+                   help="fault plan: sim-faults YAML for sim (docs/mission.md), a planner plan "
+                   "for abstract (default: nominal robot / 30%% Fail each)")
+    p.add_argument("--replay", metavar="CEX",
+                   help="sim: force the outcome pattern of a counterexample file written by "
+                   "'aprim check --out' (use with --unverified for a refuted mission)")
+    p.add_argument("--unverified", action="store_true")
+    p.add_argument("--step-limit", type=positive_int, metavar="N")
+    p.add_argument("--out", metavar="DIR", default="runs/latest")
+    p.set_defaults(func=_cmd_run)
