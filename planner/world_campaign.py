@@ -127,7 +127,9 @@ def _ray(fn: RunFn, jobs: Sequence[tuple[int, int]], workers: int,
     ref = ray.put(fn)
     pending = [remote.remote(ref, i, s) for i, s in jobs]
     while pending:
-        ready, pending = ray.wait(pending, num_returns=1)
+        # Poll: a ray.wait with no timeout never runs Python signal handlers but SIGINT's, so
+        # a hung run would outlast pytest-timeout (SIGALRM) and any alarm (docs/decisions.md).
+        ready, pending = ray.wait(pending, num_returns=1, timeout=1.0)
         for r in ready:
             done(ray.get(r))
 
