@@ -114,7 +114,7 @@ def _run_ray(spec: CampaignSpec, chunks: list[tuple[int, int]], workers: int,
     results: dict[int, list[ChunkResult]] = {}
     pending, done = list(refs), 0
     while pending:
-        ready, pending = ray.wait(pending, num_returns=1)
+        ready, pending = ray.wait(pending, num_returns=1, timeout=1.0)  # poll: see world_campaign
         for ref in ready:
             k = index[ref]
             results[k] = ray.get(ref)

@@ -198,8 +198,10 @@ def storm_available() -> bool:
     return True
 
 
-def _storm_values(text: str, properties: Mapping[str, str], exact: bool
-                  ) -> tuple[dict[str, float], int]:
+def _storm_values(text: str, properties: Mapping[str, str], exact: bool,
+                  engine: str = "sparse") -> tuple[dict[str, float], int]:
+    if engine == "dd":
+        return _storm_values_dd(text, properties)
     sp = _stormpy()
     try:
         program = sp.parse_prism_program_from_string(text) \
@@ -227,6 +229,26 @@ def _storm_values(text: str, properties: Mapping[str, str], exact: bool
     return out, int(model.nr_states)
 
 
+def _storm_values_dd(text: str, properties: Mapping[str, str]) -> tuple[dict[str, float], int]:
+    """Storm's symbolic engine: the model built as decision diagrams (Sylvan BDDs/MTBDDs) and
+    checked on them, in doubles. Formulas are substituted first (the DD builder cannot
+    translate labels defined through them)."""
+    sp = _stormpy()
+    program = _parse_via_file(sp, text).substitute_formulas()
+    props = sp.parse_properties(";".join(properties.values()), program)
+    try:
+        model = sp.build_symbolic_model(program, props)
+    except Exception as e:  # noqa: BLE001
+        raise ToolFailed(f"Storm could not build the symbolic model: {e}") from e
+    initial = sp.create_filter_initial_states(model)
+    out: dict[str, float] = {}
+    for name, prop in zip(properties, props):
+        res = sp.model_checking(model, prop, only_initial_states=True)
+        res.filter(initial)
+        out[name] = float(res.get_values() if hasattr(res, "get_values") else res)
+    return out, int(model.nr_states)
+
+
 def _parse_via_file(sp: Any, text: str) -> Any:
     with tempfile.TemporaryDirectory(prefix="aprim-storm-") as d:
         path = Path(d) / "model.prism"
@@ -237,16 +259,19 @@ def _parse_via_file(sp: Any, text: str) -> Any:
             raise ToolFailed(f"Storm could not parse the model: {e}") from e
 
 
-def storm_verdicts(mission: Mission, *, exact: bool = True,
-                   local_budgets: bool = False) -> StormVerdicts:
+def storm_verdicts(mission: Mission, *, exact: bool = True, local_budgets: bool = False,
+                   engine: str = "sparse") -> StormVerdicts:
     """Build the adversarial MDP in Storm and ask :data:`PROPERTIES_MDP`.
+
+    ``engine``: ``"sparse"`` (explicit state, exact rationals when ``exact``) or ``"dd"``
+    (Storm's symbolic engine, doubles; ``exact`` is ignored).
 
     Raises:
         ToolMissing: stormpy is not installed.
         ToolFailed: Storm rejected the model.
     """
     text = to_prism(mission, local_budgets=local_budgets)
-    v, states = _storm_values(text, PROPERTIES_MDP, exact)
+    v, states = _storm_values(text, PROPERTIES_MDP, exact, engine)
     return StormVerdicts(mission.name, v["pmax_goal"], v["pmin_goal"], v["pmin_terminal"],
                          v["pmax_stuck"], states)
 
@@ -261,15 +286,16 @@ def storm_longest_run(mission: Mission, *, exact: bool = True,
 
 
 def storm_analysis(mission: Mission, rates: Rates, *, exact: bool = True,
-                   local_budgets: bool = False, with_time: bool = True
-                   ) -> tuple[dict[str, float], int]:
+                   local_budgets: bool = False, with_time: bool = True,
+                   engine: str = "sparse") -> tuple[dict[str, float], int]:
     """Storm's numbers for the DTMC of ``mission`` under ``rates``: :data:`PROPERTIES_DTMC`
-    (``time`` only when ``with_time``) and the number of states."""
+    (``time`` only when ``with_time``) and the number of states. ``engine`` as for
+    :func:`storm_verdicts`."""
     text = to_prism(mission, rates, local_budgets=local_budgets)
     props = dict(PROPERTIES_DTMC)
     if not with_time:
         del props["time"]
-    return _storm_values(text, props, exact)
+    return _storm_values(text, props, exact, engine)
 
 
 # ------------------------------------------------------------------ cvc5
