@@ -49,8 +49,10 @@ rows:
 """
 
 
-def mission_text(rows: int, seed: int) -> str:
-    """A mission of about ``rows`` rows (see the module docstring)."""
+def mission_text(rows: int, seed: int, *, cross_edges: bool = True) -> str:
+    """A mission of about ``rows`` rows (see the module docstring). ``cross_edges=False``
+    leaves out the forward skips and the backward RELEASE edges, so that every cycle stays
+    inside one segment (budgets drawn from the same seed)."""
     rng = random.Random(seed)
     segments = max(1, (rows - 4) // SEGMENT)
     goal, giveup = 1, 2
@@ -68,9 +70,9 @@ def mission_text(rows: int, seed: int) -> str:
         nxt = goal if k == segments - 1 else b + SEGMENT
         back = ""
         skip = ""
-        if k < segments - 1 and rng.random() < 0.15:
+        if k < segments - 1 and rng.random() < 0.15 and cross_edges:
             skip = f", exhausted: {b + SEGMENT}"  # forward cross edge to the next segment
-        if k > 0 and rng.random() < 0.2:
+        if k > 0 and rng.random() < 0.2 and cross_edges:
             back = f", retries: {budget()}"  # cross edge: carry it again from the last desk
             release_fail = b - SEGMENT + 5
         else:

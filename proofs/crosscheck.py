@@ -117,14 +117,16 @@ def _pan(workdir: Path, claim: str, accept: bool, timeout: float, depth: int,
 def spin_check_batch(missions: Sequence[Mission], workdir: Path, *, timeout: float = 300.0,
                      local_budgets: bool = False, depth: int = 1_000_000,
                      hash_bits: int = 22, optimize: str = "-O1",
-                     memlim_mb: int | None = None,
+                     memlim_mb: int | None = None, collapse: bool = False,
                      dstep_limit: int = DSTEP_LIMIT) -> SpinRun:
     """Generate one Promela model for ``missions``, compile it once, search every claim.
 
     ``workdir`` must exist and belong to the caller (the model, ``pan.c``, ``pan`` and trails
     are written there). ``timeout`` bounds each subprocess. ``memlim_mb`` compiles ``pan`` with
     ``-DMEMLIM`` so that a search too big for the machine stops there (its verdict is then
-    None: incomplete) instead of exhausting memory. ``dstep_limit``: see
+    None: incomplete) instead of exhausting memory; ``collapse`` compiles it with
+    ``-DCOLLAPSE`` (SPIN's state-vector compression: about half the memory per state on
+    models of many budget counters). ``dstep_limit``: see
     :func:`proofs.export.promela.promela_batch`.
 
     Raises:
@@ -139,8 +141,9 @@ def spin_check_batch(missions: Sequence[Mission], workdir: Path, *, timeout: flo
     (workdir / "model.pml").write_text(model.text)
     t1 = time.perf_counter()
     _run(["spin", "-a", "model.pml"], workdir, timeout)
-    memlim = [] if memlim_mb is None else [f"-DMEMLIM={memlim_mb}"]
-    _run(["gcc", optimize, "-w", "-DVECTORSZ=65536", *memlim, "-o", "pan", "pan.c"], workdir,
+    defines = ([] if memlim_mb is None else [f"-DMEMLIM={memlim_mb}"]) \
+        + (["-DCOLLAPSE"] if collapse else [])
+    _run(["gcc", optimize, "-w", "-DVECTORSZ=65536", *defines, "-o", "pan", "pan.c"], workdir,
          timeout)
     t2 = time.perf_counter()
     verdicts = []
@@ -244,8 +247,8 @@ def _storm_values_dd(text: str, properties: Mapping[str, str]) -> tuple[dict[str
     out: dict[str, float] = {}
     for name, prop in zip(properties, props):
         res = sp.model_checking(model, prop, only_initial_states=True)
-        res.filter(initial)
-        out[name] = float(res.get_values() if hasattr(res, "get_values") else res)
+        res.filter(initial)  # one initial state: its value is the filtered min (= max)
+        out[name] = float(res.get_min())
     return out, int(model.nr_states)
 
 

@@ -11,7 +11,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 
 from proofs import check
-from proofs.crosscheck import storm_available, storm_verdicts
+from proofs.crosscheck import storm_analysis, storm_available, storm_verdicts
+from proofs.rates import parse_rates
 from spec.model import Mission
 from spec.strategies import missions
 from tests.unit.crosscheck_helpers import proved, shipped
@@ -41,6 +42,25 @@ def test_local_budget_reduction_keeps_verdicts() -> None:
         full, local = storm_verdicts(m), storm_verdicts(m, local_budgets=True)
         assert (full.reachable, full.terminates) == (local.reachable, local.terminates)
         assert local.states <= full.states
+
+
+def test_symbolic_engine_agrees_with_the_sparse_one() -> None:
+    """Storm's BDD engine (the bench's ``storm-dd``) gives the sparse engine's verdicts and
+    state count, and the same DTMC numbers up to its iterative solver's precision."""
+    rates = parse_rates("default: {ok: 0.8, fail: 0.15, giveup: 0.05}\n"
+                        "durations: {MOVE_TO: 30, SEARCH: 5, APPROACH: 4, PICK_OUT: 6, "
+                        "RELEASE: 3}\n")
+    for m in shipped():
+        sparse = storm_verdicts(m, local_budgets=True)
+        dd = storm_verdicts(m, local_budgets=True, engine="dd")
+        assert (dd.reachable, dd.terminates, dd.states) == \
+            (sparse.reachable, sparse.terminates, sparse.states), m.name
+        if m.name == "book_fetch":
+            exact, _ = storm_analysis(m, rates, local_budgets=True)
+            approx, states = storm_analysis(m, rates, local_budgets=True, engine="dd")
+            assert states == sparse.states
+            for k, v in exact.items():
+                assert approx[k] == pytest.approx(v, rel=1e-4), k
 
 
 def test_random_missions_agree() -> None:
