@@ -129,7 +129,10 @@ class _Chain:
         self.mission = mission
         comp = row_components(mission)
         sem = self.sem
-        keep = {r.id: tuple(comp[b] == comp[r.id] for b in sem.budgeted) for r in mission.rows}
+        # per row, the indices of the budget counters of its own SCC (the others stay 0)
+        keep = {r.id: tuple(i for i, b in enumerate(sem.budgeted) if comp[b] == comp[r.id])
+                for r in mission.rows}
+        n_counters = len(sem.budgeted)
         self.states: list[State] = []
         self.ids: dict[State, int] = {}
         self.kind: list[str] = []  # transient | goal | giveup | stuck
@@ -142,8 +145,14 @@ class _Chain:
         def norm(s: State) -> State:
             if not reduce:
                 return s
-            k = keep[s.row]
-            return State(s.row, s.values, tuple(c if on else 0 for c, on in zip(s.spent, k)))
+            spent, k = s.spent, keep[s.row]
+            kept = sum(spent[i] for i in k)
+            if sum(spent) == kept:  # counters are >= 0: none outside the SCC is spent
+                return s
+            zeroed = [0] * n_counters
+            for i in k:
+                zeroed[i] = spent[i]
+            return State(s.row, s.values, tuple(zeroed))
 
         def add(s: State) -> int:
             got = self.ids.get(s)
