@@ -183,7 +183,7 @@ def main() -> None:
             s = r[t]
             if a and s and "values" in a and "values" in s:
                 diff = max(abs(p - q) for p, q in zip(a["values"], s["values"]))  # type: ignore[call-overload]
-                print(f"  analyze vs {t}: {_ratio(s, a)} (max diff {diff:.1e})")
+                print(f"  {t} / analyze {_ratio(s, a)} (max diff {diff:.1e})")
             elif s is not None:
                 print(f"  {t} / analyze {_ratio(s, a)}")
         sys.stdout.flush()
