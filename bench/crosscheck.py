@@ -58,18 +58,20 @@ def _values(d: dict[str, float]) -> list[float]:
 
 
 def one(tool: str, size: str, seed: int, memlim: int) -> dict[str, object]:
-    """One measurement (run in a child process)."""
+    """One measurement (run in a child process). The clock starts after the imports and the
+    mission's loading, which every tool shares."""
+    from proofs import check
+    from proofs.crosscheck import spin_check_batch, storm_analysis, storm_verdicts
+    from proofs.markov import analyze
     from proofs.rates import parse_rates
     mission = _mission(size, seed)
     out: dict[str, object] = {"rows": len(mission.rows)}
     t0 = time.perf_counter()
     if tool == "check":
-        from proofs import check
         report = check(mission)
         out["verdicts"] = " ".join(f"{v.obligation}={v.status.value}"
                                    for v in report.verdicts[1:4])
     elif tool == "spin":
-        from proofs.crosscheck import spin_check_batch
         with tempfile.TemporaryDirectory(dir=ROOT / ".tmp") as d:
             run = spin_check_batch([mission], Path(d), local_budgets=True, optimize="-O0",
                                    timeout=3600, memlim_mb=memlim, collapse=True)
@@ -80,18 +82,15 @@ def one(tool: str, size: str, seed: int, memlim: int) -> dict[str, object]:
         if v.terminates is None or v.reachable is None:
             out["incomplete"] = f"search incomplete at the {memlim} MB memory limit"
     elif tool in ("storm", "storm-dd"):
-        from proofs.crosscheck import storm_verdicts
         s = storm_verdicts(mission, exact=False, local_budgets=True,
                            engine="dd" if tool == "storm-dd" else "sparse")
         out.update(states=s.states, verdicts=f"reachable={s.reachable} "
                    f"terminates={s.terminates}")
     elif tool == "analyze":
-        from proofs.markov import analyze
         a = analyze(mission, parse_rates(RATES))
         out.update(states=a.states, values=[a.p_goal, a.p_giveup, a.p_stuck,
                                             a.expected_runs, a.expected_time])
     elif tool in ("storm-dtmc", "storm-dtmc-dd"):
-        from proofs.crosscheck import storm_analysis
         v2, states = storm_analysis(mission, parse_rates(RATES), exact=False,
                                     local_budgets=True,
                                     engine="dd" if tool.endswith("-dd") else "sparse")
