@@ -74,6 +74,8 @@ def add_analyze(sub: Subparsers) -> None:
                        "per-primitive outcome rates, and the longest run the budgets allow.")
     p.add_argument("mission", nargs="?", default="book_fetch")
     p.add_argument("--rates", metavar="FILE",
-                   help="rates file (default: the mission's own rates), e.g. spec/missions/rates/book_fetch.yaml")
+                   help="rates file (default: the mission's own rates), e.g. "
+                   "spec/missions/rates/book_fetch.yaml, or the rates a sim campaign measured "
+                   "(aprim campaign --backend sim --rates-out FILE)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_analyze)
