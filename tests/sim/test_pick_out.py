@@ -25,7 +25,7 @@ from sim.injection import ForcedFailure, Injected, Injector
 from sim.robot_model import FINGER_Y, PALM_DEPTH, PROX_LEN
 from sim.world import World
 from sim.world_variants import VariantRanges, grasp_variant
-from tests.sim.grasp_setup import ApproachError, at_pregrasp, shelf_state
+from tests.sim.grasp_setup import ApproachError, Scene, at_pregrasp, shelf_state
 
 JOINT_RESTORE = math.radians(1.0)  # issue 8's restore tolerance per joint, arm and fingers
 SHELF_RESTORE = 0.01  # m: after a Fail, every book of the row stands within this ...
@@ -129,14 +129,10 @@ BASE_RESTORE = 0.05  # m: the contract's tolerance on the base after a Fail (gro
 BASE_RESTORE_YAW = math.radians(3.0)  # ... and on its heading
 
 
-@pytest.mark.parametrize("at", [2.0, 5.0, 7.0, 11.5])
-def test_a_forced_fail_restores_the_base_and_the_joints(office: World, at: float) -> None:
-    """Sim campaign seed 8, run 29: PICK_OUT forced to Fail 11.5 s in left the base 5.6 cm
-    off its start (the arm pushing the book home while playing back shoves the unheld base),
-    so ``near`` flipped. A forced Fail at any time (in the grip, the pull, after the base
-    backed off, in the swing over the base) must leave the base within 5 cm / 3° and every
-    joint within 1° of where they started (ground truth), or end in Give up."""
-    scene = at_pregrasp(office, 0)
+def _assert_forced_fail_restores(scene: Scene, at: float) -> None:
+    """PICK_OUT forced to Fail ``at`` s in: it reports a restored Fail, and by ground truth the
+    base is within 5 cm / 3° and every arm and hand joint within 1° of where it started, with
+    no book held."""
     r = scene.robot
     p0 = r.true_pose()
     arm0, hand0 = r.arm_state().positions, r.hand_state().positions
@@ -150,6 +146,16 @@ def test_a_forced_fail_restores_the_base_and_the_joints(office: World, at: float
     assert max(abs(a - b) for a, b in zip(r.arm_state().positions, arm0)) < JOINT_RESTORE
     assert max(abs(a - b) for a, b in zip(r.hand_state().positions, hand0)) < JOINT_RESTORE
     assert ground_truth(r)["holding"] is False
+
+
+@pytest.mark.parametrize("at", [2.0, 5.0, 7.0, 11.5])
+def test_a_forced_fail_restores_the_base_and_the_joints(office: World, at: float) -> None:
+    """Sim campaign seed 8, run 29: PICK_OUT forced to Fail 11.5 s in left the base 5.6 cm
+    off its start (the arm pushing the book home while playing back shoves the unheld base),
+    so ``near`` flipped. A forced Fail at any time (in the grip, the pull, after the base
+    backed off, in the swing over the base) must leave the base within 5 cm / 3° and every
+    joint within 1° of where they started (ground truth), or end in Give up."""
+    _assert_forced_fail_restores(at_pregrasp(office, 0), at)
 
 
 @pytest.mark.parametrize("at", [9.0, 11.5, 13.0])
@@ -162,20 +168,9 @@ def test_a_forced_fail_restores_under_the_nominal_fault_plan(office: World, at: 
     the held book carried a little higher over the base moves, and the book must end on its
     board."""
     scene = at_pregrasp(office, 0, faults=FaultPlan())
-    r = scene.robot
-    before = shelf_state(r)
-    p0 = r.true_pose()
-    arm0, hand0 = r.arm_state().positions, r.hand_state().positions
-    inner = PickOut(r, scene.book)
-    injector = Injector(lambda: r.time, (ForcedFailure(r.time + at),))
-    result = Injected(lambda _: inner, injector).run(Call(4, "PICK_OUT", "TARGET"))
-    assert result.outcome.value == "fail" and result.restored, result.message
-    p1 = r.true_pose()
-    assert math.hypot(p1.x - p0.x, p1.y - p0.y) < BASE_RESTORE, (p0, p1)
-    assert abs(math.remainder(p1.yaw - p0.yaw, math.tau)) < BASE_RESTORE_YAW, (p0, p1)
-    assert max(abs(a - b) for a, b in zip(r.arm_state().positions, arm0)) < JOINT_RESTORE
-    assert max(abs(a - b) for a, b in zip(r.hand_state().positions, hand0)) < JOINT_RESTORE
-    assert ground_truth(r)["holding"] is False
-    after = shelf_state(r)[office.target]  # the book held at the Fail went back onto its board
+    before = shelf_state(scene.robot)
+    _assert_forced_fail_restores(scene, at)
+    # the book held at the Fail went back onto its board
+    after = shelf_state(scene.robot)[office.target]
     b0 = before[office.target]
     assert math.hypot(after[0] - b0[0], after[1] - b0[1]) < SHELF_RESTORE, (b0, after)
