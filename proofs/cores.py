@@ -3,7 +3,8 @@
 A finite counterexample follows a row path with outcomes. Along that path, each piece of the
 model is asserted under an assumption literal named after the contract it comes from
 (``init``, ``rows[3].post``, ``rows[3].frame``, ``rows[4].restore``, ``rows[4].on_fail``,
-``rows[2].ok_if``, ``rows[2].fail_if``, ``rows[5].giveup`` for "Give up changes nothing"),
+``rows[2].ok_if``, ``rows[2].fail_if``, ``rows[5].giveup`` for "Give up changes nothing",
+``rows[2].pre`` for "row 2 ran, so its precondition held"),
 together with the *negation* of the violation at the last state. When that is unsat, no
 choice of values along this path avoids the violation, and the (deletion-minimised) unsat
 core says which contracts force it — e.g. ``rows[1].restore, rows[2].pre``: the Fail of row 1
@@ -56,10 +57,12 @@ def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr
         outcome = step.outcome
         assert outcome is not None
         tag = f"rows[{row.id}]"
+        if row.pre is not None:  # the primitive ran, so its precondition held
+            add(f"{tag}.pre", enc.holds(row.pre.expr, v))
         if outcome is Outcome.GIVEUP:
             add(f"{tag}.giveup", enc.conj([a == b for a, b in zip(w, v)]))
             continue
-        guard = enc.guard(row, outcome, v)
+        guard = enc.own_guard(row, outcome, v)
         if not z3.is_true(guard):
             which = "ok_if" if outcome is Outcome.OK else (
                 "fail_if" if row.fail_if is not None or row.kind is RowKind.ACTION else "ok_if")

@@ -179,9 +179,16 @@ class Encoding:
     # ------------------------------------------------------------ outcomes
 
     def guard(self, row: Row, outcome: Outcome, v: Sequence[z3.ExprRef]) -> z3.BoolRef:
-        """Mirror of ``Semantics.guard``."""
+        """Mirror of ``Semantics.guard`` (a false ``pre`` allows no outcome)."""
         if row.terminal:
             return self.false()
+        own = self.own_guard(row, outcome, v)
+        if row.pre is None:
+            return own
+        return self.conj([self.holds(row.pre.expr, v), own])
+
+    def own_guard(self, row: Row, outcome: Outcome, v: Sequence[z3.ExprRef]) -> z3.BoolRef:
+        """The outcome's own guard (``ok_if``, ``fail_if`` or its default, ``giveup``)."""
         if outcome is Outcome.OK:
             return self.holds(row.ok_if.expr if row.ok_if else None, v)
         if outcome is Outcome.FAIL:
@@ -225,7 +232,7 @@ class Encoding:
     def signature(row: Row, outcome: Outcome) -> tuple[str, ...]:
         """What :meth:`possible` and :meth:`effect` depend on (rows alike share one QE)."""
         texts = tuple("" if c is None else repr(c.expr)
-                      for c in (row.ok_if, row.fail_if, row.post, row.on_fail))
+                      for c in (row.pre, row.ok_if, row.fail_if, row.post, row.on_fail))
         return (outcome.value, row.kind.value, str(row.can_give_up)) + texts
 
     def possible(self, row: Row, outcome: Outcome) -> z3.BoolRef:

@@ -20,7 +20,7 @@ from proofs.chc import ChcResult, solve, verification_conditions
 from proofs.encoding import Encoding
 from proofs.horn import Clause, HornSystem
 from proofs.structure import RowGraph
-from proofs.traces import Fact, follow, make_trace
+from proofs.traces import Fact, bridge, follow, make_trace
 from proofs.verdict import Certificate, Trace
 from spec.model import Mission, Outcome, Row, RowKind
 from spec.semantics import Semantics
@@ -214,12 +214,23 @@ class SafetyChecker:
 
     def trace(self, result: ChcResult) -> Trace | None:
         facts = [f for f in (self.fact(name, args) for name, args in result.facts) if f]
-        got = follow(self.sem, facts)
+        bridged = bridge(self.sem, self.from_start(facts))
+        got = None if bridged is None else follow(self.sem, bridged)
         if got is None:
             return None
         states, outcomes = got
         why = self.sem.stuck(states[-1])
         return make_trace(self.sem, states, outcomes, stuck=why.message if why else None)
+
+    def from_start(self, facts: list[Fact]) -> list[Fact]:
+        """``facts`` led by the initial state. Spacer folds a nullary START predicate (a
+        variable-free mission's) into the clauses it feeds, so its fact is missing from the
+        derivation it reports; the initial state is known, and :func:`follow` replays every
+        step after it, so putting it back can never make a false counterexample."""
+        init = self.sem.initial()
+        if facts and (facts[0][0], facts[0][1]) == (init.row, init.values):
+            return facts
+        return [(init.row, init.values, {})] + facts
 
     def fact(self, name: str, args: Sequence[z3.ExprRef]) -> Fact | None:
         """A reachability fact ``R<row>(values, counters)`` as (row, values, spent)."""

@@ -149,9 +149,13 @@ class SmtText:
     # ------------------------------------------------------------ outcomes
 
     def guard(self, row: Row, outcome: Outcome) -> str:
-        """Mirror of ``Encoding.guard`` over ``cur``."""
+        """Mirror of ``Encoding.guard`` over ``cur`` (a false ``pre`` allows no outcome)."""
         if row.terminal:
             return "false"
+        own = self._own_guard(row, outcome)
+        return own if row.pre is None else conj([self.expr(row.pre.expr), own])
+
+    def _own_guard(self, row: Row, outcome: Outcome) -> str:
         if outcome is Outcome.OK:
             return self.holds(row.ok_if.expr if row.ok_if else None)
         if outcome is Outcome.FAIL:

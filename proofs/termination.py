@@ -30,7 +30,7 @@ from proofs.chc import ChcResult, solve, verification_conditions
 from proofs.horn import Atom, Clause, HornSystem
 from proofs.safety import SafetyChecker
 from proofs.structure import Edge, elementary_cycles, feedback_vertices
-from proofs.traces import Fact, follow, make_trace
+from proofs.traces import Fact, bridge, follow, make_trace
 from proofs.verdict import Trace
 
 __all__ = ["CycleResult", "TerminationChecker"]
@@ -127,24 +127,33 @@ class TerminationChecker:
     def lasso(self, result: ChcResult) -> Trace | None:
         enc = self.enc
         n = len(enc.names)
-        facts: list[Fact] = []
-        loop_start = None
+        prefix: list[Fact] = []
+        trail: list[Fact] = []
         for name, args in result.facts:
-            if name.startswith("R"):
+            if name.startswith("R") and not trail:
                 fact = self.safety.fact(name, args)
                 if fact is not None:
-                    facts.append(fact)
+                    prefix.append(fact)
             elif name.startswith("T"):
                 row = int(name[1:])
                 ncount = len(args) - 1 - 2 * n
                 hs = self.safety.system(True)
                 known = {b: int(a.as_long())
                          for b, a in zip(hs.counters[row], args[1:1 + ncount])}
-                if loop_start is None:
-                    loop_start = len(facts) - 1
-                facts.append((row, enc.values(args[1 + ncount + n:]), known))
-        if loop_start is None or loop_start < 0:
+                if not trail:  # the saved state the trail must return to
+                    saved = (int(args[0].as_long()), enc.values(args[1 + ncount:1 + ncount + n]),
+                             known)
+                    if not prefix or prefix[-1] != saved:
+                        prefix.append(saved)
+                trail.append((row, enc.values(args[1 + ncount + n:]), known))
+        if not trail:
             return None
+        # Spacer may fold nullary predicates (a variable-free mission's) out of the prefix
+        bridged = bridge(self.safety.sem, self.safety.from_start(prefix))
+        if bridged is None:
+            return None
+        loop_start = len(bridged) - 1
+        facts = bridged + trail
         got = follow(self.safety.sem, facts, loop_start)
         if got is None:
             return None

@@ -8,6 +8,7 @@ facts into such a path, computing the spent budgets along the way.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Mapping, Sequence
 
 from proofs.verdict import Trace, TraceStep
@@ -15,7 +16,10 @@ from spec.expr import Value
 from spec.model import Mission, Outcome
 from spec.semantics import Semantics, State, Step
 
-__all__ = ["Fact", "follow", "make_trace", "replay", "state_of", "trace_step"]
+__all__ = ["Fact", "bridge", "follow", "make_trace", "replay", "state_of", "trace_step"]
+
+#: How many states :func:`bridge` may visit to close one gap between two facts.
+MAX_BRIDGE = 50_000
 
 
 def trace_step(sem: Semantics, state: State, outcome: Outcome | None,
@@ -114,3 +118,57 @@ def follow(sem: Semantics, facts: Sequence[Fact],
             return None
         states.pop()
     return states, outcomes
+
+
+def _matches(sem: Semantics, state: State, fact: Fact) -> bool:
+    row, values, known = fact
+    return state.row == row and state.values == values and all(
+        state.spent[sem.budget_index[b]] == n for b, n in known.items())
+
+
+def _full(sem: Semantics, state: State) -> Fact:
+    return state.row, state.values, dict(zip(sem.budgeted, state.spent))
+
+
+def bridge(sem: Semantics, facts: Sequence[Fact], max_states: int = MAX_BRIDGE
+           ) -> list[Fact] | None:
+    """``facts`` (the first the initial state) with the gaps between them filled in.
+
+    Spacer folds nullary predicates (a variable-free mission's rows outside budgeted SCCs)
+    into the clauses that use them, so the derivation it reports may skip states. Each gap is
+    closed by a breadth-first search on the semantics from the state reached so far to one
+    that matches the next fact (at most ``max_states`` states per gap); every fact returned is
+    a complete state, so :func:`follow` replays the result step by step. None when a gap
+    cannot be closed."""
+    state = sem.initial()
+    if not facts or not _matches(sem, state, facts[0]):
+        return None
+    out: list[Fact] = [_full(sem, state)]
+    for fact in facts[1:]:
+        direct = next((st.target for st in sem.steps(state) if _matches(sem, st.target, fact)),
+                      None)
+        if direct is not None:
+            state = direct
+            out.append(_full(sem, state))
+            continue
+        parent: dict[State, State | None] = {state: None}
+        todo = deque([state])
+        hit = None
+        while todo and hit is None and len(parent) <= max_states:
+            cur = todo.popleft()
+            for st in sem.steps(cur):
+                if st.target in parent:
+                    continue
+                parent[st.target] = cur
+                if _matches(sem, st.target, fact):
+                    hit = st.target
+                    break
+                todo.append(st.target)
+        if hit is None:
+            return None
+        path = [hit]
+        while (p := parent[path[-1]]) is not None and p != state:
+            path.append(p)
+        out += [_full(sem, s) for s in reversed(path)]
+        state = hit
+    return out

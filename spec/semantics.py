@@ -20,7 +20,9 @@ has been spent. From a non-terminal row the world picks an outcome (adversariall
 
 A state is *stuck* when its row's precondition does not hold on entry, when no outcome is
 possible, or when a possible outcome has no successor in the table. GOAL and GIVEUP rows are
-terminal.
+terminal. A state whose row's ``pre`` is false has no successors at all (no outcome's guard
+allows it): the primitive cannot start, so no run goes on through it, and reachability, goal,
+invariants and properties are judged on the runs that can really happen.
 """
 
 from __future__ import annotations
@@ -68,8 +70,13 @@ class Stuck:
 
 def guard_allows(row: Row, outcome: Outcome, holds: Callable[[Expr | None], bool]) -> bool:
     """The guard rule, in one place: whether ``outcome`` is allowed at ``row`` when ``holds``
-    tells whether an expression is true in the current state (None counts as true)."""
+    tells whether an expression is true in the current state (None counts as true).
+
+    A row whose precondition does not hold allows no outcome: the primitive cannot start, so
+    the state is stuck and has no successors (a witness never runs on through a false pre)."""
     if row.terminal:
+        return False
+    if row.pre is not None and not holds(row.pre.expr):
         return False
     if outcome is Outcome.OK:
         return holds(row.ok_if.expr if row.ok_if else None)

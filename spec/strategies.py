@@ -36,8 +36,8 @@ class _Var:
 
 
 @st.composite
-def _variables(draw: st.DrawFn, max_vars: int) -> list[_Var]:
-    n = draw(st.integers(1, max_vars))
+def _variables(draw: st.DrawFn, max_vars: int, min_vars: int = 1) -> list[_Var]:
+    n = draw(st.integers(min_vars, max_vars))
     out = []
     for i in range(n):
         kind = draw(st.sampled_from(("bool", "enum", "int")))
@@ -65,6 +65,8 @@ def _atom(draw: st.DrawFn, var: _Var, *, post: bool) -> str:
 
 
 def _expr(draw: st.DrawFn, pool: list[_Var], *, post: bool = False) -> str:
+    if not pool:  # a variable-free mission: contracts are constants
+        return draw(st.sampled_from(("true", "false", "true", "not false")))
     parts = [_atom(draw, draw(st.sampled_from(pool)), post=post)
              for _ in range(draw(st.integers(1, 2)))]
     if len(parts) == 1:
@@ -73,14 +75,16 @@ def _expr(draw: st.DrawFn, pool: list[_Var], *, post: bool = False) -> str:
 
 
 @st.composite
-def mission_texts(draw: st.DrawFn, max_rows: int = 5, max_vars: int = 3) -> str:
-    """YAML text of a valid mission with 1..``max_rows`` action/decision rows."""
-    variables = draw(_variables(max_vars))
+def mission_texts(draw: st.DrawFn, max_rows: int = 5, max_vars: int = 3,
+                  min_vars: int = 1) -> str:
+    """YAML text of a valid mission with 1..``max_rows`` action/decision rows and
+    ``min_vars``..``max_vars`` variables (``max_vars=0``: a variable-free mission)."""
+    variables = draw(_variables(max_vars, min_vars))
     knowledge = [v for v in variables if not v.physical]
     n = draw(st.integers(1, max_rows))
     goal_id, giveup_id = n + 1, n + 2
     ids = list(range(n + 3))
-    lines = ["mission: random", "vars:"]
+    lines = ["mission: random", "vars:" if variables else "vars: {}"]
     for v in variables:
         phys = ", physical: true" if v.physical else ""
         if v.kind == "bool":
@@ -136,7 +140,8 @@ def mission_texts(draw: st.DrawFn, max_rows: int = 5, max_vars: int = 3) -> str:
     return "\n".join(lines) + "\n"
 
 
-def missions(max_rows: int = 5, max_vars: int = 3) -> st.SearchStrategy[Mission]:
+def missions(max_rows: int = 5, max_vars: int = 3, min_vars: int = 1
+             ) -> st.SearchStrategy[Mission]:
     """Loaded :class:`Mission` objects drawn from :func:`mission_texts`."""
-    return mission_texts(max_rows, max_vars).map(
+    return mission_texts(max_rows, max_vars, min_vars).map(
         lambda text: load_mission_text(text, "random.yaml"))

@@ -266,7 +266,11 @@ class GuardedMission:
         return simplify(row.pre.expr) if row.pre is not None else TRUE
 
     def outcome_guard(self, row: Row, outcome: Outcome) -> Expr:
-        """``ok_if`` / ``fail_if`` (or its default) / ``giveup`` as a formula."""
+        """``ok_if`` / ``fail_if`` (or its default) / ``giveup`` as a formula, each under the
+        row's ``pre``: a state whose precondition is false has no way on (it is stuck)."""
+        return conj([self.pre(row), self._own_guard(row, outcome)])
+
+    def _own_guard(self, row: Row, outcome: Outcome) -> Expr:
         if outcome is Outcome.OK:
             return simplify(row.ok_if.expr) if row.ok_if is not None else TRUE
         if outcome is Outcome.FAIL:
@@ -325,7 +329,8 @@ class GuardedMission:
                                   self._resets(row, row.exhausted)))
         if row.can_give_up:
             g = self.mission.giveup.id
-            moves.append(Move(row.id, Outcome.GIVEUP, "giveup", TRUE, (Branch(TRUE, ()),), g,
+            moves.append(Move(row.id, Outcome.GIVEUP, "giveup", self.pre(row),
+                              (Branch(TRUE, ()),), g,
                               resets=self._resets(row, g)))
         return tuple(moves)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 
 from proofs import Status, check, recheck
@@ -50,3 +51,45 @@ def test_symbolic_path_agrees_with_explicit(mission: Mission) -> None:
         assert zv.status is ev.status, (zv.obligation, zv.message, ev.message)
         for trace in zv.traces:
             assert replay(mission, trace) is None, (zv.obligation, trace.render())
+
+
+_VARIABLE_FREE = settings(max_examples=100, derandomize=True, database=None, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
+
+
+def _agree_without_unknown(mission: Mission, symbolic: bool) -> None:
+    import proofs.z3_engine as engine
+
+    saved = engine.MAX_VALUE_NODES
+    if symbolic:
+        engine.MAX_VALUE_NODES = 0
+    try:
+        z = check(mission, engine="z3")
+    finally:
+        engine.MAX_VALUE_NODES = saved
+    e = check(mission, engine="explicit")
+    for zv, ev in zip(z.verdicts, e.verdicts, strict=True):
+        assert zv.status is not Status.UNKNOWN, (zv.obligation, zv.message)
+        assert zv.status is ev.status, (zv.obligation, zv.message, ev.message)
+        for trace in zv.traces:
+            assert replay(mission, trace) is None, (zv.obligation, trace.render())
+        if zv.status is Status.PROVED and zv.certificate is not None:
+            assert recheck(zv.certificate), zv.obligation
+
+
+@_VARIABLE_FREE
+@given(missions(max_rows=4, max_vars=0, min_vars=0))
+def test_variable_free_missions_are_decided(mission: Mission) -> None:
+    """Regression (#20 fix 3): with no variables every predicate is nullary, and Spacer folds
+    the START fact (and others) out of the derivations it reports; the z3 engine must still
+    decide every obligation, 0 UNKNOWN, in agreement with the explicit engine."""
+    assert not mission.variables
+    _agree_without_unknown(mission, symbolic=False)
+
+
+@pytest.mark.slow
+@_VARIABLE_FREE
+@given(missions(max_rows=5, max_vars=0, min_vars=0))
+def test_variable_free_missions_on_the_symbolic_path(mission: Mission) -> None:
+    assert not mission.variables
+    _agree_without_unknown(mission, symbolic=True)

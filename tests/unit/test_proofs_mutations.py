@@ -70,7 +70,8 @@ def test_fail_successor_trace_shows_the_restore() -> None:
 @pytest.mark.parametrize(("name", "core"), [
     ("pre broken by restore", ("rows[3].post", "rows[4].restore")),
     ("fail successor needs the post", ("init", "rows[0].frame", "rows[1].restore")),
-    ("weaker RELEASE post", ("rows[4].post", "rows[5].frame", "rows[6].frame")),
+    # RELEASE's pre says the hand holds the book; with no post it still does at GOAL
+    ("weaker RELEASE post", ("rows[6].frame", "rows[6].pre")),
 ])
 def test_unsat_core_names_the_contracts(name: str, core: tuple[str, ...]) -> None:
     """The z3 engine says which contracts force the counterexample (a minimal unsat core)."""
