@@ -42,5 +42,6 @@ def add_check(sub: Subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--out", metavar="DIR", help="write certificates, SMT-LIB2 and counterexamples")
     p.add_argument("--timeout", type=positive_float, metavar="S",
-                   help="seconds per obligation; past it the verdict is UNKNOWN (exit 3)")
+                   help="seconds for the whole check; past it the obligations not yet "
+                   "decided are UNKNOWN (exit 3)")
     p.set_defaults(func=_cmd_check)

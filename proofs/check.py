@@ -25,7 +25,8 @@ ENGINES = ("z3", "explicit")
 
 def check(mission: Mission, *, engine: str = "z3", timeout: float | None = None,
           validate: bool = True) -> CheckReport:
-    """Decide every obligation of ``mission``; ``timeout`` is seconds per obligation.
+    """Decide every obligation of ``mission``; ``timeout`` is seconds for the whole check
+    (search and certificate re-checks): past it, what is not yet decided is UNKNOWN.
 
     With the z3 engine and ``validate`` (the default), every PROVED verdict's certificate is
     re-checked by a fresh z3 solver before it is reported: a proof found on the finite value
@@ -46,18 +47,24 @@ def check(mission: Mission, *, engine: str = "z3", timeout: float | None = None,
         z = check_z3(mission, timeout=timeout)
         verdicts, warnings = z.verdicts, z.warnings
         if validate:
-            verdicts = tuple(_validated(v) for v in verdicts)
+            deadline = None if timeout is None else t0 + timeout
+            verdicts = tuple(_validated(v, deadline) for v in verdicts)
     else:
         e = check_explicit(mission, timeout=timeout)
         verdicts, warnings = e.verdicts, e.warnings
     return CheckReport(mission, verdicts, engine, time.perf_counter() - t0, warnings)
 
 
-def _validated(verdict: Verdict) -> Verdict:
+def _validated(verdict: Verdict, deadline: float | None = None) -> Verdict:
     if verdict.status is not Status.PROVED or verdict.certificate is None:
         return verdict
     t0 = time.perf_counter()
-    ok = _recheck(verdict.certificate)
+    if deadline is not None and t0 >= deadline:
+        return replace(verdict, status=Status.UNKNOWN,
+                       message=f"{verdict.message}; but the timeout ran out before its "
+                       "certificate was re-checked, so it is not reported as proved")
+    ok = _recheck(verdict.certificate,
+                  timeout=60.0 if deadline is None else max(0.001, deadline - t0))
     spent = verdict.seconds + time.perf_counter() - t0
     if ok:
         return replace(verdict, seconds=spent)

@@ -24,7 +24,7 @@ from proofs.structure import Edge, EdgeKind, RowGraph, elementary_cycles, strong
 from proofs.traces import make_trace
 from proofs.verdict import Status, Trace, Verdict
 from spec.model import Mission, Outcome, RowKind
-from spec.semantics import Semantics, State
+from spec.semantics import EnumerationLimit, Semantics, State
 
 __all__ = ["DEFAULT_MAX_STATES", "ExplicitResult", "check_explicit"]
 
@@ -169,11 +169,16 @@ def check_explicit(mission: Mission, *, timeout: float | None = None,
             continue
         if row.terminal:
             continue
-        if first_stuck is None:
-            why = sem.stuck(state)
-            if why is not None:
-                first_stuck = (i, why.message)
-        for step in sem.steps(state):
+        try:
+            if first_stuck is None:
+                why = sem.stuck(state)
+                if why is not None:
+                    first_stuck = (i, why.message)
+            steps = list(sem.steps(state))
+        except EnumerationLimit as exc:  # a contract too wide to enumerate: say which
+            complete, reason = False, str(exc)
+            break
+        for step in steps:
             target = step.target if forget is None else forget(step.target)
             j, new = g.add(target, (i, step.outcome))
             g.succ[i].append((j, _kind(mission, row.id, step.outcome, step.exhausted)))

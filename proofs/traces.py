@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 from proofs.verdict import Trace, TraceStep
 from spec.expr import Value
 from spec.model import Mission, Outcome
-from spec.semantics import Semantics, State, Step
+from spec.semantics import EnumerationLimit, Semantics, State, Step
 
 __all__ = ["Fact", "bridge", "follow", "make_trace", "replay", "state_of", "trace_step"]
 
@@ -52,7 +52,7 @@ def state_of(sem: Semantics, step: TraceStep) -> State:
 
 
 def _find(sem: Semantics, state: State, outcome: Outcome | None, target: State) -> Step | None:
-    for step in sem.steps(state):
+    for step in sem.steps_to(state, target.row, target.values):
         if step.target == target and (outcome is None or step.outcome is outcome):
             return step
     return None
@@ -102,10 +102,9 @@ def follow(sem: Semantics, facts: Sequence[Fact],
     outcomes: list[Outcome] = []
     for row, values, known in facts[1:]:
         nxt = None
-        for step in sem.steps(state):
+        for step in sem.steps_to(state, row, values):
             t = step.target
-            if t.row == row and t.values == values and all(
-                    t.spent[sem.budget_index[b]] == n for b, n in known.items()):
+            if all(t.spent[sem.budget_index[b]] == n for b, n in known.items()):
                 nxt = step
                 break
         if nxt is None:
@@ -145,8 +144,8 @@ def bridge(sem: Semantics, facts: Sequence[Fact], max_states: int = MAX_BRIDGE
         return None
     out: list[Fact] = [_full(sem, state)]
     for fact in facts[1:]:
-        direct = next((st.target for st in sem.steps(state) if _matches(sem, st.target, fact)),
-                      None)
+        direct = next((st.target for st in sem.steps_to(state, fact[0], fact[1])
+                       if _matches(sem, st.target, fact)), None)
         if direct is not None:
             state = direct
             out.append(_full(sem, state))
@@ -156,7 +155,11 @@ def bridge(sem: Semantics, facts: Sequence[Fact], max_states: int = MAX_BRIDGE
         hit = None
         while todo and hit is None and len(parent) <= max_states:
             cur = todo.popleft()
-            for st in sem.steps(cur):
+            try:
+                succ = list(sem.steps(cur))
+            except EnumerationLimit:
+                return None
+            for st in succ:
                 if st.target in parent:
                     continue
                 parent[st.target] = cur

@@ -34,7 +34,7 @@ Cube = tuple[frozenset[Value] | None, ...]  # None: any value of the variable's 
 ROWS_PER_SCRIPT = 25
 
 
-def merge_cubes(points: Sequence[tuple[Value, ...]], domains: Sequence[tuple[Value, ...]]
+def merge_cubes(points: Sequence[tuple[Value, ...]], domains: Sequence[Sequence[Value]]
                 ) -> list[Cube]:
     """A union of cubes with exactly ``points`` as its members (greedy, one pass per var)."""
     cubes: list[Cube] = [tuple(frozenset((x,)) for x in p) for p in points]

@@ -29,7 +29,7 @@ from collections.abc import Sequence
 from proofs.structure import EdgeKind, strongly_connected
 from spec.expr import Expr, Value, evaluate, mentioned, uses_old
 from spec.model import Mission, Outcome, Row
-from spec.semantics import MAX_ENUMERATION, guard_allows
+from spec.semantics import MAX_ENUMERATION, EnumerationLimit, guard_allows
 
 __all__ = ["Images", "Node", "ValueGraph", "missing_successor"]
 
@@ -114,7 +114,8 @@ class Images:
         for i in free:
             count *= len(self.domains[i])
         if count > MAX_ENUMERATION:
-            raise ValueError(f"a contract leaves {count} candidate states to enumerate")
+            field = "post" if outcome is Outcome.OK else "on_fail"
+            raise EnumerationLimit(f"rows[{row_id}].{field}", count)
         old = dict(zip(self.names, values))
         combos = []
         for combo in itertools.product(*(self.domains[i] for i in free)):

@@ -7,7 +7,8 @@ refutations are graph paths replayed on the semantics, and z3's exact queries (S
 SCC-local budget counters, liveness-to-safety) decide what budgets make the graph unsure of.
 Otherwise every obligation goes through Spacer symbolically: safety and reachability in
 :mod:`proofs.safety`, termination in :mod:`proofs.termination`.
-Each obligation gets ``timeout`` seconds; when they run out its verdict is UNKNOWN.
+``timeout`` bounds the whole check: every query gets what is left of it, and once it has run
+out the obligations not yet decided are UNKNOWN.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from proofs.valuesets import Images, Node, ValueGraph
 from proofs.verdict import Certificate, Status, Trace, Verdict
 from spec.expr import Expr
 from spec.model import Mission, Row, RowKind
-from spec.semantics import Semantics
+from spec.semantics import EnumerationLimit, Semantics
 
 __all__ = ["Z3Result", "check_z3"]
 
@@ -48,11 +49,12 @@ class Z3Result:
 
 
 class _Clock:
-    """Per-obligation time budget."""
+    """One time budget for the whole check; ``elapsed`` is per obligation (for reports)."""
 
     def __init__(self, timeout: float | None) -> None:
         self.timeout = timeout
         self.start = time.perf_counter()
+        self.deadline = None if timeout is None else self.start + timeout
 
     def restart(self) -> None:
         self.start = time.perf_counter()
@@ -61,9 +63,15 @@ class _Clock:
         return time.perf_counter() - self.start
 
     def remaining(self) -> float | None:
-        if self.timeout is None:
+        if self.deadline is None:
             return None
-        return max(0.001, self.timeout - self.elapsed())
+        return max(0.001, self.deadline - time.perf_counter())
+
+    def expired(self) -> bool:
+        return self.deadline is not None and time.perf_counter() >= self.deadline
+
+    def reason(self) -> str:
+        return f"timeout: the whole check's {self.timeout:g} s ran out before this obligation"
 
 
 def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
@@ -96,12 +104,12 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
 
     goals = [r for r in mission.rows if r.kind is RowKind.GOAL]
     nonterminal = [r for r in mission.rows if not r.terminal]
-    deadline = None if timeout is None else time.perf_counter() + timeout
+    deadline = clock.deadline
     images = Images(mission)
     vg: ValueGraph | None
     try:
         vg = ValueGraph(mission, images, max_nodes=MAX_VALUE_NODES, deadline=deadline)
-    except ValueError:  # a contract leaves too many candidates to enumerate: go symbolic
+    except EnumerationLimit:  # too many candidates to enumerate: go symbolic
         vg = None
     vc = ValueChecker(safety, vg) if vg is not None and vg.complete else None
     if vg is not None and vg.timed_out:
@@ -111,6 +119,8 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
                      for name in ob.obligation_names(mission)[1:]]
         return Z3Result(tuple(verdicts), ())
 
+    if clock.expired():
+        return _out_of_time(mission, verdicts, clock)
     clock.restart()
     reach = vc.reach(goals) if vc is not None else safety.reach(goals)
     if reach.holds is True and reach.trace is not None:
@@ -126,6 +136,8 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
     else:
         verdicts.append(ob.unknown(mission, ob.REACHABLE, ENGINE, reach.reason, clock.elapsed()))
 
+    if clock.expired():
+        return _out_of_time(mission, verdicts, clock)
     clock.restart()
     if vc is not None:
         stuck_nodes = set(vc.vg.maybe_stuck)
@@ -137,9 +149,13 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
     verdicts.append(safety_verdict(ob.NO_STUCK, stuck, "no reachable state is stuck",
                                    stuck_msg))
 
+    if clock.expired():
+        return _out_of_time(mission, verdicts, clock)
     clock.restart()
     verdicts.append(_termination(mission, graph, safety, vc, stuck, clock, traces_seen))
 
+    if clock.expired():
+        return _out_of_time(mission, verdicts, clock)
     clock.restart()
     if mission.goal is None:
         verdicts.append(ob.verdict(mission, ob.GOAL, ENGINE, Status.PROVED,
@@ -161,6 +177,8 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
                                        f"a run reaches GOAL where {goal} is false",
                                        goal.expr))
     for inv in mission.invariants:
+        if clock.expired():
+            return _out_of_time(mission, verdicts, clock)
         clock.restart()
         contract = inv.contract
 
@@ -183,6 +201,8 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
                                        f"{contract} holds in every reachable state",
                                        f"a reachable state violates {contract}",
                                        contract.expr))
+    if clock.expired():
+        return _out_of_time(mission, verdicts, clock)
     clock.restart()
     if vc is not None:
         warnings = tuple(f"row {r} {mission.row(r).label} is unreachable"
@@ -190,6 +210,14 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
     else:
         warnings = _unreachable(mission, graph, safety, traces_seen)
     return Z3Result(tuple(verdicts), warnings)
+
+
+def _out_of_time(mission: Mission, verdicts: list[Verdict], clock: _Clock) -> Z3Result:
+    """The verdicts so far, and UNKNOWN for every obligation the timeout left undecided."""
+    done = {v.obligation for v in verdicts}
+    rest = [ob.unknown(mission, name, ENGINE, clock.reason())
+            for name in ob.obligation_names(mission) if name not in done]
+    return Z3Result(tuple(verdicts + rest), ())
 
 
 def _termination(mission: Mission, graph: RowGraph, safety: SafetyChecker,

@@ -5,6 +5,7 @@ Nothing here knows about solvers, planners or robots; ``proofs/`` and ``planner/
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Union
@@ -58,10 +59,12 @@ class Variable:
     physical: bool
     loc: Location
 
-    def domain(self) -> tuple[Value, ...]:
+    def domain(self) -> Sequence[Value]:
+        """Every value the variable may take; an int's is a ``range`` (O(1) to build, to
+        measure and to test membership in, whatever its width)."""
         t = self.type
         if isinstance(t, IntType):
-            return tuple(range(t.lo, t.hi + 1))
+            return range(t.lo, t.hi + 1)
         if isinstance(t, EnumType):
             return t.values
         return (False, True)
@@ -157,8 +160,13 @@ class Mission:
     description: str = ""
     _index: dict[int, Row] = field(default_factory=dict, compare=False, repr=False, hash=False)
 
+    _first: dict[RowKind, Row] = field(default_factory=dict, compare=False, repr=False,
+                                       hash=False)
+
     def __post_init__(self) -> None:
         self._index.update({r.id: r for r in self.rows})
+        for r in self.rows:  # start and giveup are asked for per row: keep them O(1)
+            self._first.setdefault(r.kind, r)
 
     def row(self, row_id: int) -> Row:
         return self._index[row_id]
@@ -168,12 +176,15 @@ class Mission:
 
     @property
     def start(self) -> Row:
-        return next(r for r in self.rows if r.kind is RowKind.START)
+        got = self._first.get(RowKind.START)
+        return got if got is not None else next(r for r in self.rows if r.kind is RowKind.START)
 
     @property
     def giveup(self) -> Row:
         """The GIVEUP row that Give up outcomes and exhausted budgets go to by default."""
-        return next(r for r in self.rows if r.kind is RowKind.GIVEUP)
+        got = self._first.get(RowKind.GIVEUP)
+        return got if got is not None else next(r for r in self.rows
+                                                if r.kind is RowKind.GIVEUP)
 
     def var(self, name: str) -> Variable:
         for v in self.variables:

@@ -35,10 +35,37 @@ from functools import lru_cache
 from spec.expr import Expr, Value, evaluate, mentioned
 from spec.model import Mission, Outcome, Row, RowKind
 
-__all__ = ["MAX_ENUMERATION", "Semantics", "State", "Step", "Stuck", "guard_allows"]
+__all__ = [
+    "MAX_ENUMERATION",
+    "EnumerationLimit",
+    "Semantics",
+    "State",
+    "Step",
+    "Stuck",
+    "guard_allows",
+]
 
 #: The largest number of candidate new states one post may make the explicit engine enumerate.
 MAX_ENUMERATION = 1_000_000
+
+
+class EnumerationLimit(ValueError):
+    """A contract leaves more candidate new states than :data:`MAX_ENUMERATION`.
+
+    Not bad input (the mission is valid): an engine that must enumerate reports its
+    obligations UNKNOWN with this message, which names the contract (``rows[1].post``)."""
+
+    def __init__(self, field: str, count: int) -> None:
+        self.field, self.count = field, count
+        super().__init__(f"{field} leaves {count} candidate states to enumerate, more than "
+                         f"the {MAX_ENUMERATION} an explicit engine will")
+
+
+def _field(row: Row, expr: Expr) -> str:
+    for name, contract in (("post", row.post), ("on_fail", row.on_fail)):
+        if contract is not None and contract.expr is expr:
+            return f"rows[{row.id}].{name}"
+    return f"rows[{row.id}]"
 
 
 @dataclass(frozen=True, slots=True)
@@ -128,33 +155,77 @@ class Semantics:
         return guard_allows(row, outcome, lambda expr: self.holds(expr, values))
 
     def _solve(self, expr: Expr | None, changeable: frozenset[str],
-               values: tuple[Value, ...]) -> tuple[tuple[Value, ...], ...]:
-        """All new value vectors: ``changeable`` vars free, the rest kept, ``expr`` true."""
+               values: tuple[Value, ...], row: Row | None = None,
+               first: bool = False) -> tuple[tuple[Value, ...], ...]:
+        """All new value vectors (``first``: at most one): ``changeable`` vars free, the rest
+        kept, ``expr`` true. Raises :class:`EnumerationLimit` past :data:`MAX_ENUMERATION`
+        candidates (for ``first``: past that many evaluated without a solution)."""
         if expr is None:
             return (values,)
         free = sorted(mentioned(expr) & changeable, key=self.index.__getitem__)
         count = 1
         for name in free:
             count *= len(self.domains[name])
-        if count > MAX_ENUMERATION:
-            raise ValueError(f"a contract leaves {count} candidate states to enumerate")
+        where = _field(row, expr) if row is not None else "a contract"
+        if count > MAX_ENUMERATION and not first:
+            raise EnumerationLimit(where, count)
         old = self.env(values)
         out = []
-        for combo in itertools.product(*(self.domains[n] for n in free)):
+        for k, combo in enumerate(itertools.product(*(self.domains[n] for n in free))):
+            if k >= MAX_ENUMERATION:
+                raise EnumerationLimit(where, count)
             new = dict(old)
             new.update(zip(free, combo))
             if evaluate(expr, new, old):
                 out.append(tuple(new[n] for n in self.names))
+                if first:
+                    break
         return tuple(out)
+
+    def _changeable(self, row: Row, outcome: Outcome) -> tuple[Expr | None, frozenset[str]]:
+        if outcome is Outcome.OK:
+            return (row.post.expr if row.post else None), frozenset(self.names)
+        if outcome is Outcome.FAIL:
+            return (row.on_fail.expr if row.on_fail else None), \
+                frozenset(self.names) - self.physical
+        return None, frozenset()
+
+    def allows(self, row: Row, outcome: Outcome, values: tuple[Value, ...],
+               new: tuple[Value, ...]) -> bool:
+        """Whether ``outcome`` at ``row`` may lead from ``values`` to ``new`` (guard, frame rule,
+        bounds, contract) — decided without enumerating, so it works on any domain size."""
+        if not self.guard(row, outcome, values):
+            return False
+        expr, changeable = self._changeable(row, outcome)
+        free = frozenset() if expr is None else mentioned(expr) & changeable
+        for i, name in enumerate(self.names):
+            if name in free:
+                if new[i] not in self.domains[name]:
+                    return False
+            elif new[i] != values[i]:
+                return False
+        return expr is None or bool(evaluate(expr, self.env(new), self.env(values)))
+
+    def steps_to(self, state: State, row: int, values: tuple[Value, ...]) -> Iterator[Step]:
+        """The transitions from ``state`` to a state at ``row`` with ``values`` (any budgets),
+        found without enumerating successors, so they work on any domain size."""
+        here = self.mission.row(state.row)
+        if here.terminal:
+            return
+        for outcome in Outcome:
+            nxt, spent, exhausted = self.next_row(here, outcome, state.spent)
+            if nxt == row and self.allows(here, outcome, state.values, values):
+                yield Step(outcome, State(row, values, spent), exhausted)
 
     def _ok_values(self, row_id: int, values: tuple[Value, ...]) -> tuple[tuple[Value, ...], ...]:
         row = self.mission.row(row_id)
-        return self._solve(row.post.expr if row.post else None, frozenset(self.names), values)
+        return self._solve(row.post.expr if row.post else None, frozenset(self.names), values,
+                           row)
 
     def _fail_values(self, row_id: int, values: tuple[Value, ...]) -> tuple[tuple[Value, ...], ...]:
         row = self.mission.row(row_id)
         knowledge = frozenset(self.names) - self.physical
-        return self._solve(row.on_fail.expr if row.on_fail else None, knowledge, values)
+        return self._solve(row.on_fail.expr if row.on_fail else None, knowledge, values, row)
 
     def outcome_values(self, row: Row, outcome: Outcome,
                        values: tuple[Value, ...]) -> tuple[tuple[Value, ...], ...]:
@@ -168,8 +239,19 @@ class Semantics:
         return (values,)
 
     def possible(self, state: State) -> list[Outcome]:
+        """The outcomes some successor exists for (past the enumeration limit: searched only
+        up to the first solution)."""
         row = self.mission.row(state.row)
-        return [o for o in Outcome if self.outcome_values(row, o, state.values)]
+        out = []
+        for o in Outcome:
+            try:
+                ok = bool(self.outcome_values(row, o, state.values))
+            except EnumerationLimit:
+                expr, changeable = self._changeable(row, o)
+                ok = bool(self._solve(expr, changeable, state.values, row, first=True))
+            if ok:
+                out.append(o)
+        return out
 
     def next_row(self, row: Row, outcome: Outcome, spent: tuple[int, ...]
                  ) -> tuple[int | None, tuple[int, ...], bool]:

@@ -49,12 +49,15 @@ from spec.expr import (
     Var,
     mentioned,
 )
-from spec.model import Mission, Outcome, Row, RowKind
+from spec.errors import SpecError
+from spec.model import Contract, Mission, Outcome, Row, RowKind
 
 __all__ = [
     "FALSE",
+    "MAX_BRANCHES",
     "TRUE",
     "Branch",
+    "ExportLimit",
     "GuardedMission",
     "Move",
     "conj",
@@ -70,6 +73,14 @@ FALSE: Expr = Const(False, BOOL)
 
 #: The largest number of candidate vectors one contract may make an export enumerate.
 MAX_BRANCHES = 4096
+
+
+class ExportLimit(SpecError, ValueError):
+    """A contract leaves more than :data:`MAX_BRANCHES` new-value vectors to write out.
+
+    Located at the contract (``file:line:col: rows[1].post: ...``; exit 2 on the command
+    line): Promela and PRISM have no existential over new values, so an export must list
+    them, and a list that long is not a model any tool would finish on."""
 
 
 def counter_name(row_id: int) -> str:
@@ -281,7 +292,8 @@ class GuardedMission:
             return negate(row.ok_if.expr) if row.ok_if is not None else FALSE
         return TRUE if row.can_give_up else FALSE
 
-    def branches(self, contract: Expr | None, changeable: Sequence[str]) -> tuple[Branch, ...]:
+    def branches(self, contract: Expr | None, changeable: Sequence[str],
+                 where: tuple[Contract, str] | None = None) -> tuple[Branch, ...]:
         if contract is None:
             return (Branch(TRUE, ()),)
         order = [v.name for v in self.variables]
@@ -290,6 +302,10 @@ class GuardedMission:
         count = 1
         for d in domains:
             count *= len(d)
+        if count > MAX_BRANCHES and where is not None:
+            raise ExportLimit(where[0].loc, where[1],
+                              f"leaves {count} candidate new-value vectors, more than the "
+                              f"{MAX_BRANCHES} an export writes out (docs/exports.md)")
         if count > MAX_BRANCHES:
             raise ValueError(f"a contract leaves {count} candidate vectors to enumerate "
                              f"(export limit {MAX_BRANCHES})")
@@ -312,12 +328,15 @@ class GuardedMission:
         moves: list[Move] = []
         ok_guard = self.outcome_guard(row, Outcome.OK)
         if not _is(ok_guard, False):
-            br = self.branches(row.post.expr if row.post else None, names)
+            br = self.branches(row.post.expr if row.post else None, names,
+                               (row.post, f"rows[{row.id}].post") if row.post else None)
             moves.append(Move(row.id, Outcome.OK, "ok", ok_guard, br, row.ok,
                               resets=self._resets(row, row.ok)))
         fail_guard = self.outcome_guard(row, Outcome.FAIL)
         if not _is(fail_guard, False):
-            br = self.branches(row.on_fail.expr if row.on_fail else None, knowledge)
+            br = self.branches(row.on_fail.expr if row.on_fail else None, knowledge,
+                               (row.on_fail, f"rows[{row.id}].on_fail") if row.on_fail
+                               else None)
             if row.retries is None:
                 moves.append(Move(row.id, Outcome.FAIL, "fail", fail_guard, br, row.fail,
                                   resets=self._resets(row, row.fail)))
