@@ -34,6 +34,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
+from spec.errors import SpecError
 from spec.expr import (
     BOOL,
     INT,
@@ -49,7 +50,6 @@ from spec.expr import (
     Var,
     mentioned,
 )
-from spec.errors import SpecError
 from spec.model import Contract, Mission, Outcome, Row, RowKind
 
 __all__ = [
