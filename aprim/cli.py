@@ -14,7 +14,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Sequence
 
-from aprim import cmd_campaign, cmd_check, cmd_models, cmd_run, cmd_world
+from aprim import cmd_campaign, cmd_check, cmd_models, cmd_recheck, cmd_run, cmd_world
 from aprim.cli_support import (
     EXIT_OK,
     EXIT_REFUTED,
@@ -37,6 +37,7 @@ _COMMANDS: tuple[Callable[[Subparsers], None], ...] = (
     cmd_world.add_plan_path,
     cmd_models.add_export,
     cmd_models.add_analyze,
+    cmd_recheck.add_recheck,
 )
 
 

@@ -39,7 +39,9 @@ def scripts_for(groups: Sequence[tuple[str, Sequence[z3.BoolRef]]],
 
 def recheck(certificate: Certificate, timeout: float | None = 60.0) -> bool:
     """True when every script of ``certificate`` is ``unsat`` for a fresh z3 solver (one new
-    solver per script, in a context of its own)."""
+    solver per script, in a context of its own); an empty certificate proves nothing."""
+    if not certificate.smtlib:
+        return False
     ctx = z3.Context()  # never the context of the search that found the invariant
     for text in certificate.smtlib:
         solver = z3.Solver(ctx=ctx)

@@ -9,6 +9,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from proofs.certificate_files import certificate_files
 from proofs.verdict import CheckReport, Status, Trace, Verdict
 
 __all__ = ["report_json", "report_text", "trace_json", "write_out_dir"]
@@ -103,10 +104,9 @@ def write_out_dir(report: CheckReport, out: Path, smtlib: dict[str, str]) -> lis
         for name, script in smtlib.items():
             (tmp / f"obligation-{_safe(name)}.smt2").write_text(script)
         n_cex = 0
+        for file, text in certificate_files(report).items():  # scripts and their manifest
+            (tmp / file).write_text(text)
         for v in report.verdicts:
-            if v.certificate is not None:
-                for i, script in enumerate(v.certificate.smtlib):
-                    (tmp / f"certificate-{_safe(v.obligation)}-{i}.smt2").write_text(script)
             for i, t in enumerate(v.traces):
                 cex = {"mission": report.mission.name, "source": report.mission.source,
                        "obligation": v.obligation, "trace": trace_json(t)}

@@ -244,7 +244,10 @@ class SafetyChecker:
     def certificate(self, hs: HornSystem, result: ChcResult, bad: Sequence[Clause], title: str,
                     lemmas: Sequence[tuple[str, list[z3.BoolRef]]]) -> Certificate:
         if not bad:
-            return Certificate("vacuous", (), (f"{title}: no row can be bad",))
+            # still one script, so that an empty certificate is never accepted
+            return Certificate("vacuous", scripts_for(
+                [(f"{title}: no row can be bad (every bad-state formula is false)",
+                  [self.enc.false()])]), (f"{title}: no row can be bad",))
         vcs = verification_conditions(result.interpretation, hs.clauses + list(bad))
         groups: dict[str, list[z3.BoolRef]] = {}
         for name, f in vcs:
