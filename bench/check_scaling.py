@@ -15,6 +15,11 @@ product of all budgets, for comparison), each capped; states each explored; the 
 explicit (quotiented) / z3; the z3 verdicts. Then the book mission's whole ``check`` wall time
 including Python start-up (a fresh interpreter).
 Run: ``python bench/check_scaling.py [--cap 60] [--sizes 10 100 1000 10000]``.
+
+``--hard`` measures the hard tables of :mod:`hard_tables` instead (issue #20): per size and
+case the z3 verdicts, seconds (certificates re-checked) with ``--cap`` as the whole check's
+timeout, the exact (budget-counter) Spacer queries it needed ("fallback queries"), and SPIN
+and Storm on the same models, each in a child process killed at ``--tool-cap`` seconds.
 """
 
 from __future__ import annotations
@@ -25,9 +30,11 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
 
 from proofs import check  # noqa: E402
 from proofs.explicit import check_explicit  # noqa: E402
@@ -111,12 +118,97 @@ def _cell(seconds: float | None, cap: float) -> str:
     return f">{cap:g}" if seconds is None else f"{seconds:.2f}"
 
 
+def _tool(which: str, text: str, queue: Any) -> None:
+    import tempfile
+
+    from proofs.crosscheck import spin_check, storm_verdicts
+
+    mission = load_mission_text(text, "bench.yaml")
+    if which == "storm":
+        v = storm_verdicts(mission, local_budgets=True)
+        queue.put(f"reach={v.reachable} term={v.terminates}")
+    else:
+        with tempfile.TemporaryDirectory() as d:
+            s = spin_check(mission, Path(d), local_budgets=True, memlim_mb=1024)
+            queue.put(f"reach={s.reachable} term={s.terminates}")
+
+
+def _capped(which: str, text: str, cap: float) -> str:
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork")
+    queue = ctx.Queue()
+    t0 = time.perf_counter()
+    proc = ctx.Process(target=_tool, args=(which, text, queue))
+    proc.start()
+    proc.join(cap)
+    if proc.is_alive():
+        proc.kill()
+        proc.join()
+        return f">{cap:g}s"
+    got = queue.get() if not queue.empty() else f"failed (exit {proc.exitcode})"
+    return f"{time.perf_counter() - t0:.2f}s {got}"
+
+
+def hard(sizes: list[int], cap: float, tool_cap: float, seed: int) -> None:
+    from hard_tables import CASES, hard_mission_text
+
+    import proofs.safety as safety
+
+    calls = [0]
+    exact = safety.SafetyChecker.check_exact
+    plain = safety.SafetyChecker.check
+
+    def counted_exact(self: Any, *a: Any, **k: Any) -> Any:
+        calls[0] += 1
+        return exact(self, *a, **k)
+
+    def counted(self: Any, *a: Any, **k: Any) -> Any:
+        res = plain(self, *a, **k)
+        if res.system is not None and res.system.exact or res.holds is False:
+            calls[0] += 1
+        return res
+    import proofs.termination as termination
+
+    tiered = termination.TerminationChecker.query
+
+    def counted_tier(self: Any, rows: Any, edges: Any, tier: int) -> Any:
+        calls[0] += tier == 3
+        return tiered(self, rows, edges, tier)
+    termination.TerminationChecker.query = counted_tier  # type: ignore[method-assign]
+    safety.SafetyChecker.check_exact = counted_exact  # type: ignore[method-assign]
+    safety.SafetyChecker.check = counted  # type: ignore[method-assign]
+    print(f"z3: proofs.check, whole-check timeout {cap:g} s, certificates re-checked; "
+          f"SPIN/Storm capped at {tool_cap:g} s (local budgets)")
+    print(f"{'rows':>6} {'case':<15} {'z3 s':>7} {'exact q':>7}  {'z3 verdicts':<60} "
+          f"{'SPIN':<28} Storm")
+    for size in sizes:
+        for case in CASES:
+            text = hard_mission_text(size, seed, case)
+            mission = load_mission_text(text, "bench.yaml")
+            calls[0] = 0
+            t0 = time.perf_counter()
+            z = check(mission, timeout=cap)
+            seconds = time.perf_counter() - t0
+            verdicts = " ".join(f"{v.obligation}={v.status.value}" for v in z.verdicts[1:])
+            spin = _capped("spin", text, tool_cap) if tool_cap > 0 else "-"
+            storm = _capped("storm", text, tool_cap) if tool_cap > 0 else "-"
+            print(f"{len(mission.rows):>6} {case:<15} {seconds:>7.2f} {calls[0]:>7}  "
+                  f"{verdicts:<60} {spin:<28} {storm}", flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--hard", action="store_true", help="the hard tables (issue #20)")
+    parser.add_argument("--tool-cap", type=float, default=60.0,
+                        help="--hard: seconds for SPIN and for Storm per model (0: skip)")
     parser.add_argument("--cap", type=float, default=60.0, help="explicit engine cap, s")
     parser.add_argument("--sizes", type=int, nargs="*", default=[10, 100, 1000, 10000])
     parser.add_argument("--seed", type=int, default=7)
     args = parser.parse_args()
+    if args.hard:
+        hard(args.sizes, args.cap, args.tool_cap, args.seed)
+        return
     print("z3 s: proofs.check with the z3 engine, certificates re-checked by a fresh z3 solver;"
           " (search s: the same without the re-check)")
     print(f"{'rows':>6} {'z3 s':>7} {'search s':>8} {'expl q s':>9} {'states q':>9} {'expl s':>7} "
