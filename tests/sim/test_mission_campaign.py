@@ -47,6 +47,7 @@ def _assert_clean(result) -> None:  # type: ignore[no-untyped-def]
     assert result.predicted_goal is not None
 
 
+@pytest.mark.slow  # long: make test runs it, make test-fast skips it
 def test_sim_campaign_smoke(office: World, tmp_path: Path) -> None:
     # two workers after this process has rendered (other tests): the pool must not fork a
     # process that holds an EGL context (it hangs); it spawns

@@ -33,6 +33,7 @@ def _aprim(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
                           cwd=cwd, env=env, timeout=900)
 
 
+@pytest.mark.slow  # long: make test runs it, make test-fast skips it
 def test_aprim_run_without_arguments_fetches_the_book(tmp_path: Path) -> None:
     done = _aprim("run", cwd=tmp_path)
     assert done.returncode == 0, done.stdout + done.stderr

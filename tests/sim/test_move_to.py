@@ -198,6 +198,7 @@ def _drive(office: World, rgvg: Rgvg, seed: int, legs: Sequence[tuple[str, int |
 TOUR = (("TARGET_POS", 1), ("TARGET_POS", 2), ("GOAL", None), ("START", None))
 
 
+@pytest.mark.slow  # long: make test runs it, make test-fast skips it
 def test_move_to_arrives_within_5_cm_and_3_degrees_under_5_percent_slip(
         office: World, office_rgvg: Rgvg) -> None:
     legs = _drive(office, office_rgvg, seed=1, legs=TOUR)

@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import cv2
+import mujoco
 import numpy as np
 
 from sim.faults import FaultPlan
 from sim.mujoco_robot import MujocoRobot
 from sim.recording import FrameRecorder, write_frames
+from sim.rendering import CameraRenderer
 from sim.view import write_snapshots
 from sim.world import World
 from sim.world_loader import DEFAULT_WORLD
@@ -28,14 +29,24 @@ def test_write_snapshots(tmp_path: Path) -> None:
     assert top is not None and top.shape[:2] == (960, 1280)
 
 
-def test_sensor_frames_are_fast_and_without_shadows(office: World) -> None:
+def test_sensor_frames_render_without_shadows_and_repeat_exactly(office: World) -> None:
+    """Sensor cameras draw no shadows or reflections (what makes them cheap; bench/sim_speed.py
+    measures the speed) while snapshots for people keep both; the same state gives the same frame."""
     robot = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
-    robot.camera_image("hand")
-    t0 = time.perf_counter()
-    for _ in range(20):
-        robot.camera_image("hand")
-    per_frame = (time.perf_counter() - t0) / 20
-    assert per_frame < 0.04  # generous for a loaded 2-core machine; bench/sim_speed.py measures
+    sensor = CameraRenderer(robot.model, 320, 240)
+    snapshot = CameraRenderer(robot.model, 320, 240, quality=True)
+    try:
+        for renderer, on in ((sensor, 0), (snapshot, 1)):
+            flags = renderer._renderer.scene.flags
+            assert flags[mujoco.mjtRndFlag.mjRND_SHADOW] == on
+            assert flags[mujoco.mjtRndFlag.mjRND_REFLECTION] == on
+        first = sensor.render(robot.data, "hand_cam")
+        assert first.shape == (240, 320, 3) and first.std() > 5
+        assert np.array_equal(first, sensor.render(robot.data, "hand_cam"))
+        assert not np.array_equal(first, snapshot.render(robot.data, "hand_cam"))
+    finally:
+        sensor.close()
+        snapshot.close()
 
 
 def test_record_gif_and_mp4(office: World, tmp_path: Path) -> None:

@@ -72,6 +72,7 @@ def test_atomic_transitions_agree_with_d_step(tmp_path: Path) -> None:
     assert seen == Counter({(True, True): 1, (True, False): 1})
 
 
+@pytest.mark.slow  # long: make test runs it, make test-fast skips it
 def test_random_missions_agree(tmp_path: Path) -> None:
     seen: Counter[tuple[bool, bool]] = Counter()
     batches = 0

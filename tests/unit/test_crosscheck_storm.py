@@ -44,6 +44,7 @@ def test_local_budget_reduction_keeps_verdicts() -> None:
         assert local.states <= full.states
 
 
+@pytest.mark.slow  # long: make test runs it, make test-fast skips it
 def test_symbolic_engine_agrees_with_the_sparse_one() -> None:
     """Storm's BDD engine (the bench's ``storm-dd``) gives the sparse engine's verdicts and
     state count, and the same DTMC numbers up to its iterative solver's precision."""
@@ -63,6 +64,7 @@ def test_symbolic_engine_agrees_with_the_sparse_one() -> None:
                 assert approx[k] == pytest.approx(v, rel=1e-4), k
 
 
+@pytest.mark.slow  # long: make test runs it, make test-fast skips it
 def test_random_missions_agree() -> None:
     seen: Counter[tuple[bool, bool]] = Counter()
 

@@ -65,6 +65,7 @@ def test_shipped_missions_agree_with_storm() -> None:
     assert book.longest_run == 32 and book.shortest_goal_run == 7 and book.p_stuck == 0
 
 
+@pytest.mark.slow  # long: make test runs it, make test-fast skips it
 @needs_storm
 def test_random_missions_agree_with_storm() -> None:
     kinds = {"forever": 0, "stuck": 0, "finite": 0}

@@ -15,6 +15,7 @@ from primitives.vision.detection import Matcher
 
 N_VIEWS = 200
 SEED = 1
+pytestmark = pytest.mark.slow  # 200 views take ~25 s: make test runs them, make test-fast skips them
 
 
 @pytest.fixture(scope="module")
