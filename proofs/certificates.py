@@ -15,7 +15,7 @@ import z3
 
 from proofs.verdict import Certificate
 
-__all__ = ["recheck", "script", "scripts_for"]
+__all__ = ["recheck", "script", "scripts_for", "vacuous_script"]
 
 
 def script(title: str, formulas: Sequence[z3.BoolRef], quantified: bool = False) -> str:
@@ -28,6 +28,14 @@ def script(title: str, formulas: Sequence[z3.BoolRef], quantified: bool = False)
     logic = "LIA" if quantified else "QF_LIA"
     safe = title.replace("\n", " ")
     return f"; {safe}\n(set-logic {logic})\n{solver.sexpr()}(check-sat)\n"
+
+
+def vacuous_script(title: str) -> str:
+    """The script of a proof with no verification condition left (every one simplified to
+    false): a certificate always has at least one script, so an empty one is never valid."""
+    safe = title.replace("\n", " ")
+    return f"; {safe}: no verification condition is left\n(set-logic QF_LIA)\n(assert false)\n" \
+        "(check-sat)\n"
 
 
 def scripts_for(groups: Sequence[tuple[str, Sequence[z3.BoolRef]]],

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import z3
 
+from proofs.certificates import vacuous_script
 from proofs.safety import BadFn, SafetyChecker, SafetyResult
 from proofs.smt_text import conj, disj, neg
 from proofs.structure import Edge, EdgeKind, elementary_cycles
@@ -122,6 +123,8 @@ class ValueChecker:
         scripts = self.certs.inductive() + self.certs.bad(f"{title}: Inv => property",
                                                           formulas)
         scripts += self.safety.lemma_scripts(lemmas())
+        if not scripts:
+            scripts = (vacuous_script(title),)
         return Certificate("inductive-invariant", scripts, (
             f"{title}: one invariant per row, the values the counter-free abstraction reaches "
             "(budgets abstracted away; rows not listed are unreachable, Inv = false); each "

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import z3
 
 from proofs.bmc import follow_rows, row_path, shortest_path
-from proofs.certificates import scripts_for
+from proofs.certificates import scripts_for, vacuous_script
 from proofs.chc import ChcResult, solve, verification_conditions
 from proofs.encoding import Encoding
 from proofs.horn import Clause, HornSystem
@@ -245,9 +245,8 @@ class SafetyChecker:
                     lemmas: Sequence[tuple[str, list[z3.BoolRef]]]) -> Certificate:
         if not bad:
             # still one script, so that an empty certificate is never accepted
-            return Certificate("vacuous", scripts_for(
-                [(f"{title}: no row can be bad (every bad-state formula is false)",
-                  [self.enc.false()])]), (f"{title}: no row can be bad",))
+            return Certificate("vacuous", (vacuous_script(f"{title}: no row can be bad"),),
+                               (f"{title}: no row can be bad",))
         vcs = verification_conditions(result.interpretation, hs.clauses + list(bad))
         groups: dict[str, list[z3.BoolRef]] = {}
         for name, f in vcs:

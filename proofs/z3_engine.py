@@ -20,6 +20,7 @@ import z3
 
 from proofs import obligations as ob
 from proofs.bmc import follow_rows, row_path
+from proofs.certificates import vacuous_script
 from proofs.compositional import ValueChecker
 from proofs.cores import contract_core
 from proofs.encoding import Encoding
@@ -268,6 +269,8 @@ def _termination(mission: Mission, graph: RowGraph, safety: SafetyChecker,
     scripts.extend(extra)
     if not results:
         notes.append("the suffix graph has no reachable cycle")
+    if not scripts:
+        scripts.append(vacuous_script("termination"))
     cert = Certificate("termination", tuple(scripts), tuple(notes))
     return ob.verdict(mission, ob.TERMINATION, ENGINE, Status.PROVED,
                       "every run ends in GOAL or GIVEUP", clock.elapsed(), certificate=cert)

@@ -100,6 +100,7 @@ def test_prism_export_has_no_move_out_of_a_false_pre() -> None:
     assert row1 and all("holding" in line for line in row1), row1
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not storm_available(), reason="stormpy is not installed")
 def test_storm_on_the_prism_export_agrees() -> None:
     buggy, control = storm_verdicts(_mission(BUGGY)), storm_verdicts(_mission(CONTROL))
@@ -107,6 +108,7 @@ def test_storm_on_the_prism_export_agrees() -> None:
     assert (control.reachable, control.terminates) == (True, True)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not spin_available(), reason="SPIN needs 'spin' and 'gcc'")
 def test_spin_on_the_promela_export_agrees(tmp_path: Path) -> None:
     (tmp_path / "b").mkdir()
