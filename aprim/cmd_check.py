@@ -5,9 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
-
 from aprim.cli_support import Subparsers, positive_float
+from aprim.output_dir import claim_output_dir, staged_output
 
 __all__ = ["add_check"]
 
@@ -17,12 +16,14 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from spec.loader import load_mission
 
     mission = load_mission(resolve_mission_path(args.mission))
+    target = None if args.out is None else claim_output_dir(args.out, force=args.force)
     from proofs import check, to_smtlib
     from proofs.report import report_json, report_text, write_out_dir
 
     report = check(mission, engine=args.engine, timeout=args.timeout)
-    if args.out is not None:
-        write_out_dir(report, Path(args.out), to_smtlib(mission))
+    if target is not None:
+        with staged_output(target) as tmp:
+            write_out_dir(report, tmp, to_smtlib(mission))
     if args.json:
         print(json.dumps(report_json(report), indent=2))
     else:
@@ -41,6 +42,8 @@ def add_check(sub: Subparsers) -> None:
     p.add_argument("--engine", choices=("z3", "explicit"), default="z3")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--out", metavar="DIR", help="write certificates, SMT-LIB2 and counterexamples")
+    p.add_argument("--force", action="store_true",
+                   help="write into an existing directory aprim did not make (its files stay)")
     p.add_argument("--timeout", type=positive_float, metavar="S",
                    help="seconds per obligation; past it the verdict is UNKNOWN (exit 3)")
     p.set_defaults(func=_cmd_check)

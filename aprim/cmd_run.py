@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from aprim.cli_support import EXIT_OK, EXIT_REFUTED, Subparsers, positive_int, seed
+from aprim.output_dir import claim_output_dir, staged_output
 from spec.errors import Location, SpecError
 
 __all__ = ["add_replay", "add_run"]
@@ -46,11 +47,11 @@ def _run_abstract(args: argparse.Namespace) -> int:
                         "only with --backend sim")
     mission = load_mission(resolve_mission_path(args.mission or "book_fetch"))
     plan = load_fault_plan(args.faults) if args.faults else None
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    trace = out / "trace.jsonl"
-    run = run_abstract(mission, seed=args.seed, fault_plan=plan, unverified=args.unverified,
-                       step_limit=args.step_limit, trace_path=trace)
+    target = claim_output_dir(args.out, force=args.force)
+    with staged_output(target) as tmp:
+        run = run_abstract(mission, seed=args.seed, fault_plan=plan, unverified=args.unverified,
+                           step_limit=args.step_limit, trace_path=tmp / "trace.jsonl")
+    trace = Path(args.out) / "trace.jsonl"
     r = run.result
     for rec in r.records:
         label = f"{rec.primitive}({rec.param})" if rec.param else rec.primitive
@@ -65,7 +66,7 @@ def _run_sim(args: argparse.Namespace) -> int:
 
     job = prepare_sim_run(args.mission, world=args.world, seed=args.seed, faults=args.faults,
                           replay=args.replay, unverified=args.unverified,
-                          step_limit=args.step_limit, out=Path(args.out))
+                          step_limit=args.step_limit, out=Path(args.out), force=args.force)
     return sim_run_main(job, stream=sys.stderr, stdout=sys.stdout)
 
 
@@ -92,4 +93,6 @@ def add_run(sub: Subparsers) -> None:
     p.add_argument("--unverified", action="store_true")
     p.add_argument("--step-limit", type=positive_int, metavar="N")
     p.add_argument("--out", metavar="DIR", default="runs/latest")
+    p.add_argument("--force", action="store_true",
+                   help="write into an existing directory aprim did not make (its files stay)")
     p.set_defaults(func=_cmd_run)

@@ -10,9 +10,9 @@ in order and puts their outputs into one run directory.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from planner.conformance import Conformance, check_conformance
 from planner.executor import Executor, RunResult
@@ -24,6 +24,9 @@ from sim.injection import ForcedPattern
 from sim.mission_backend import SimMission, StepMeasure
 from sim.world import World
 from spec.model import Mission
+
+if TYPE_CHECKING:
+    from aprim.output_dir import OutputTarget
 
 __all__ = ["SimJob", "SimRun", "prepare_sim_run", "run_in_sim", "sim_backend", "sim_run_main"]
 
@@ -147,17 +150,18 @@ class SimJob:
     unverified: bool
     step_limit: int | None
     out: Path
+    target: OutputTarget | None = None   # the claimed --out (see aprim.output_dir)
 
 
 def prepare_sim_run(mission: str | None, *, world: str | None, seed: int, faults: str | None,
                     replay: str | None, unverified: bool, step_limit: int | None,
-                    out: Path) -> SimJob:
+                    out: Path, force: bool = False) -> SimJob:
     """Load and check every input; raises :class:`spec.errors.SpecError` (located) on bad ones."""
     from planner.counterexample import load_counterexample
     from sim.fault_file import check_against_world, load_sim_faults
     from sim.world_loader import load_world, resolve_world_path
     from spec.bundled import resolve_mission_path
-    from spec.errors import Location, SpecError
+    from aprim.output_dir import claim_output_dir
     from spec.loader import load_mission
 
     pattern = None
@@ -172,14 +176,14 @@ def prepare_sim_run(mission: str | None, *, world: str | None, seed: int, faults
     w = load_world(resolve_world_path(world or "office"))
     f = load_sim_faults(faults) if faults else SimFaults()
     check_against_world(f, w)
-    if out.exists() and not out.is_dir():
-        raise SpecError(Location("<arguments>"), "--out", f"{out} exists and is not a directory")
-    return SimJob(m, w, f, pattern, replay, seed, unverified, step_limit, out)
+    target = claim_output_dir(out, force=force)
+    return SimJob(m, w, f, pattern, replay, seed, unverified, step_limit, out, target)
 
 
 def sim_run_main(job: SimJob, *, stream: Any, stdout: Any) -> int:
     """Check, run in MuJoCo, write the run directory; print progress to ``stream``. Exit code:
     0 GOAL (and conformant), 1 anything else (refused, GIVEUP, violation)."""
+    from aprim.output_dir import claim_output_dir, staged_output
     from planner.verification import verify
     from proofs import check
     from proofs.report import report_json
@@ -201,9 +205,13 @@ def sim_run_main(job: SimJob, *, stream: Any, stdout: Any) -> int:
         + ("" if verification.verified else " (running UNVERIFIED)")
         + f"; world {job.world.name}, seed {job.seed}"
         + (f", replaying {job.replay}" if job.replay else ""))
-    run = run_in_sim(job.mission, job.world, seed=job.seed, faults=job.faults,
-                     pattern=job.pattern, executor=ex, out=job.out,
-                     check=report_json(report), progress=say)
+    target = job.target or claim_output_dir(job.out)
+    with staged_output(target) as tmp:   # an interrupted run leaves no half-written directory
+        run = run_in_sim(job.mission, job.world, seed=job.seed, faults=job.faults,
+                         pattern=job.pattern, executor=ex, out=tmp,
+                         check=report_json(report), progress=say)
+    if run.report is not None:
+        run = replace(run, report=job.out / run.report.relative_to(tmp))
     r = run.result
     stdout.write(f"{run.status}: {r.reason} ({r.steps} steps, {run.sim_seconds:.1f} s "
                  f"simulated); book on the desk: {run.delivered}; {run.conformance.summary()}\n")

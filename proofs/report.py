@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -90,41 +87,26 @@ def report_json(report: CheckReport) -> dict[str, Any]:
 
 
 def write_out_dir(report: CheckReport, out: Path, smtlib: dict[str, str]) -> list[Path]:
-    """Write report.json, certificates, SMT-LIB2 obligations and counterexamples to ``out``.
+    """Write report.json, certificates, SMT-LIB2 obligations and counterexamples into ``out``.
 
-    Everything is written into a temporary sibling directory first and moved into place at the
-    end, so an interrupted run never leaves a half-written directory.
+    ``out`` is created if missing; nothing else in it is touched. Callers that publish to a
+    user's path write into a temporary directory first (``aprim check --out`` does, through
+    :mod:`aprim.output_dir`), so an interrupted run never leaves a half-written directory.
     """
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        (tmp / "report.json").write_text(json.dumps(report_json(report), indent=2) + "\n")
-        for name, script in smtlib.items():
-            (tmp / f"obligation-{_safe(name)}.smt2").write_text(script)
-        n_cex = 0
-        for v in report.verdicts:
-            if v.certificate is not None:
-                for i, script in enumerate(v.certificate.smtlib):
-                    (tmp / f"certificate-{_safe(v.obligation)}-{i}.smt2").write_text(script)
-            for i, t in enumerate(v.traces):
-                cex = {"mission": report.mission.name, "source": report.mission.source,
-                       "obligation": v.obligation, "trace": trace_json(t)}
-                (tmp / f"counterexample-{_safe(v.obligation)}-{i}.json").write_text(
-                    json.dumps(cex, indent=2) + "\n")
-                n_cex += 1
-        if out.exists():
-            backup = out.with_name(f".{out.name}.old")
-            if backup.exists():
-                shutil.rmtree(backup)
-            os.replace(out, backup)
-            os.replace(tmp, out)
-            shutil.rmtree(backup)
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "report.json").write_text(json.dumps(report_json(report), indent=2) + "\n")
+    for name, script in smtlib.items():
+        (out / f"obligation-{_safe(name)}.smt2").write_text(script)
+    for v in report.verdicts:
+        if v.certificate is not None:
+            for i, script in enumerate(v.certificate.smtlib):
+                (out / f"certificate-{_safe(v.obligation)}-{i}.smt2").write_text(script)
+        for i, t in enumerate(v.traces):
+            cex = {"mission": report.mission.name, "source": report.mission.source,
+                   "obligation": v.obligation, "trace": trace_json(t)}
+            (out / f"counterexample-{_safe(v.obligation)}-{i}.json").write_text(
+                json.dumps(cex, indent=2) + "\n")
     return sorted(out.iterdir())
 
 

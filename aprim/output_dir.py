@@ -1,0 +1,226 @@
+"""Every ``--out DIR``: never delete or replace what aprim did not write, never half-written.
+
+A command that writes a directory first *claims* it (:func:`claim_output_dir`, nothing is
+written, every problem is a located :class:`SpecError`), then writes into a temporary sibling
+(:func:`staged_output`) that is renamed into place only when everything is written. An
+interrupted or failed command leaves the target as it was (the sibling is removed).
+
+The directories aprim writes carry a manifest, ``.aprim-output.json``, listing the files it
+wrote. Only such a directory, holding nothing but what its manifest lists, is replaced whole;
+an empty directory is filled; any other existing directory is refused unless ``--force``, and
+with ``--force`` aprim's files are moved into it one by one, leaving every other file alone
+(and no manifest is written, so a later run will not treat the user's directory as its own).
+Modes follow the umask, as they would for ``mkdir`` and ``cp``.
+
+Example::
+
+    target = claim_output_dir("out/cert", force=False)
+    with staged_output(target) as tmp:
+        (tmp / "report.json").write_text("{}")
+    # out/cert now holds report.json and .aprim-output.json
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import secrets
+import shutil
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from enum import Enum
+from pathlib import Path
+
+from spec.errors import Location, SpecError
+
+__all__ = ["MANIFEST", "OutputMode", "OutputTarget", "claim_output_dir", "current_umask",
+           "is_aprim_output", "staged_output"]
+
+MANIFEST = ".aprim-output.json"
+_MANIFEST_FORMAT = "aprim-output/1"
+_ARGS = Location("<arguments>")
+
+
+class OutputMode(str, Enum):
+    NEW = "new"          # nothing there: rename the staged directory into place
+    EMPTY = "empty"      # an empty directory: move the staged files in
+    OURS = "ours"        # an aprim output directory: replace it whole
+    MERGE = "merge"      # --force on a directory of someone else's: add our files, keep theirs
+
+
+@dataclass(frozen=True, slots=True)
+class OutputTarget:
+    path: Path           # where the output ends up (a symlink's target, resolved)
+    given: str           # as the user wrote it, for messages
+    mode: OutputMode
+    force: bool
+    flag: str
+
+
+def current_umask() -> int:
+    """The process umask (read by setting and restoring it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _manifest_files(path: Path) -> set[str] | None:
+    """The files listed by ``path``'s manifest, or None when it is not an aprim directory."""
+    try:
+        with (path / MANIFEST).open("rb") as fh:
+            raw = fh.read(4 * 1024 * 1024 + 1)
+        doc = json.loads(raw.decode("utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return None
+    if not isinstance(doc, dict) or doc.get("format") != _MANIFEST_FORMAT:
+        return None
+    files = doc.get("files")
+    if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
+        return None
+    return set(files)
+
+
+def _tree(path: Path) -> set[str]:
+    """Every file and directory under ``path``, as relative POSIX paths (the manifest's own
+    name excluded)."""
+    out: set[str] = set()
+    for root, dirs, files in os.walk(path):
+        rel = Path(root).relative_to(path)
+        for name in [*dirs, *files]:
+            out.add((rel / name).as_posix())
+    out.discard(MANIFEST)
+    return out
+
+
+def is_aprim_output(path: Path) -> bool:
+    """True when ``path`` is a directory aprim wrote and holds nothing its manifest omits."""
+    listed = _manifest_files(path)
+    return listed is not None and _tree(path) <= listed
+
+
+def _mode_of(path: Path, force: bool, given: str, flag: str) -> OutputMode:
+    if not path.exists():
+        return OutputMode.NEW
+    if not path.is_dir():
+        raise SpecError(_ARGS, flag, f"{given} exists and is not a directory")
+    try:
+        empty = next(path.iterdir(), None) is None
+    except OSError as exc:
+        raise SpecError(_ARGS, flag, f"{given}: cannot list: {exc.strerror or exc}") from None
+    if empty:
+        return OutputMode.EMPTY
+    if is_aprim_output(path):
+        return OutputMode.OURS
+    if force:
+        return OutputMode.MERGE
+    raise SpecError(_ARGS, flag, f"{given} holds files aprim did not write; choose another "
+                    "directory, or pass --force to add aprim's files to it (others are kept)")
+
+
+def claim_output_dir(out: str | os.PathLike[str], *, force: bool = False,
+                     flag: str = "--out") -> OutputTarget:
+    """Check that ``out`` may be written; nothing is written. Raises a located SpecError."""
+    given = os.fspath(out)
+    if not given.strip():
+        raise SpecError(_ARGS, flag, "an empty path")
+    path = Path(given)
+    if path.is_symlink():
+        if not path.exists():
+            raise SpecError(_ARGS, flag, f"{given} is a dangling symbolic link")
+    path = path.resolve()
+    if path.parent == path:
+        raise SpecError(_ARGS, flag, f"{given} is the file system's root")
+    parent = path.parent
+    while not parent.exists() and parent.parent != parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise SpecError(_ARGS, flag, f"{parent} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK) and not path.is_dir():
+        raise SpecError(_ARGS, flag, f"{parent} is not writable")
+    return OutputTarget(path, given, _mode_of(path, force, given, flag), force, flag)
+
+
+def _write_manifest(tmp: Path) -> None:
+    files = sorted(_tree(tmp))
+    doc = {"format": _MANIFEST_FORMAT, "files": files}
+    (tmp / MANIFEST).write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
+
+
+def _merge_into(src: Path, dst: Path) -> None:
+    """Move every entry of ``src`` into ``dst``; a file replaces a same-named file only."""
+    for entry in sorted(src.iterdir()):
+        target = dst / entry.name
+        if entry.is_dir() and not entry.is_symlink():
+            if target.is_dir() and not target.is_symlink():
+                _merge_into(entry, target)
+                continue
+            if target.exists() or target.is_symlink():
+                raise SpecError(_ARGS, "--out", f"{target} is in the way (not a directory)")
+        elif target.is_dir() and not target.is_symlink():
+            raise SpecError(_ARGS, "--out", f"{target} is a directory, aprim writes a file there")
+        os.replace(entry, target)
+
+
+def _publish(tmp: Path, target: OutputTarget) -> None:
+    path = target.path
+    for _attempt in range(8):  # another aprim may be publishing to the same place
+        mode = _mode_of(path, target.force, target.given, target.flag)
+        if mode is OutputMode.NEW:
+            _write_manifest(tmp)
+            try:
+                os.rename(tmp, path)
+                return
+            except OSError as exc:
+                if exc.errno not in (errno.EEXIST, errno.ENOTEMPTY, errno.EISDIR):
+                    raise
+                continue
+        if mode is OutputMode.EMPTY:
+            _write_manifest(tmp)
+            _merge_into(tmp, path)
+            tmp.rmdir()
+            return
+        if mode is OutputMode.MERGE:
+            (tmp / MANIFEST).unlink(missing_ok=True)
+            _merge_into(tmp, path)
+            tmp.rmdir()
+            return
+        # ours: set the old one aside under a fresh name, put ours in place, remove the old
+        _write_manifest(tmp)
+        backup = path.with_name(f".{path.name}.old-{secrets.token_hex(6)}")
+        try:
+            os.rename(path, backup)
+        except FileNotFoundError:
+            continue
+        try:
+            os.rename(tmp, path)
+        except OSError:
+            try:
+                os.rename(backup, path)
+            except OSError:
+                pass
+            continue
+        shutil.rmtree(backup, ignore_errors=True)
+        return
+    raise SpecError(_ARGS, target.flag, f"{target.given} kept changing while aprim wrote it")
+
+
+@contextmanager
+def staged_output(target: OutputTarget) -> Iterator[Path]:
+    """Yield a temporary sibling of ``target.path`` to write into; publish it on success.
+
+    On any exception (KeyboardInterrupt included) the sibling is removed and the target is
+    left as it was.
+    """
+    target.path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{target.path.name}.", suffix=".partial",
+                                dir=target.path.parent))
+    try:
+        os.chmod(tmp, 0o777 & ~current_umask())
+        yield tmp
+        _publish(tmp, target)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
