@@ -98,19 +98,10 @@ def progress_bar(total: int) -> Callable[[int, int], None] | None:
     return show
 
 
-def write_atomic_bytes(path: Path, data: bytes) -> None:
-    import os
-    import tempfile
+def write_atomic_bytes(path: Path, data: bytes, *, flag: str = "--out") -> None:
+    """Write ``data`` to ``path`` through a temporary sibling and a rename (mode by umask);
+    a directory, or a folder that cannot be written, is a located SpecError naming ``path``."""
+    from aprim.output_dir import claim_output_file, staged_file
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        mask = os.umask(0o022)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)  # mkstemp makes 0600; a plain open() follows the umask
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with staged_file(claim_output_file(path, flag=flag)) as tmp:
+        tmp.write_bytes(data)

@@ -20,6 +20,7 @@ from aprim.cli_support import (
     seed,
     write_atomic_bytes,
 )
+from aprim.output_dir import claim_output_file
 from spec.errors import Location, SpecError
 
 __all__ = ["add_campaign"]
@@ -41,6 +42,11 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
                         "abstract backend's outcome rates are those of its fault plan)")
     mission = load_mission(resolve_mission_path(args.mission))
     plan = load_fault_plan(args.faults) if args.faults else None
+    # file arguments are checked before any run, not after the whole campaign
+    if args.junit:
+        claim_output_file(args.junit, flag="--junit")
+    if args.trace:
+        claim_output_file(args.trace, flag="--trace")
     if args.replay_schedule is not None:
         run = replay_schedule(mission, args.replay_schedule, args.seed, unverified=args.unverified,
                               step_limit=args.step_limit, trace_path=args.trace)
@@ -56,7 +62,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
                           unverified=args.unverified, step_limit=args.step_limit,
                           progress=progress_bar(args.runs))
     if args.junit:
-        write_atomic_bytes(Path(args.junit), result.to_junit().encode())
+        write_atomic_bytes(Path(args.junit), result.to_junit().encode(), flag="--junit")
     if args.json:
         print(result.to_json())
     else:
@@ -78,6 +84,8 @@ def _campaign_sim(args: argparse.Namespace) -> int:
                             "are drawn from the seed, see docs/mission.md)")
     mission = load_mission(resolve_mission_path(args.mission))
     world = load_world(resolve_world_path(args.world or "office"))
+    if args.rates_out:
+        claim_output_file(args.rates_out, flag="--rates-out")
     v = verify(mission, unverified=args.unverified)
     if not v.allowed:
         print(f"campaign refused: {v.reason}")
@@ -96,7 +104,7 @@ def _campaign_sim(args: argparse.Namespace) -> int:
                               replay_hint=hint)
     if args.rates_out:
         text = result.rates.rates_yaml(mission.name, f"measured by: {hint} --runs {args.runs}")
-        write_atomic_bytes(Path(args.rates_out), text.encode())
+        write_atomic_bytes(Path(args.rates_out), text.encode(), flag="--rates-out")
     if args.json:
         print(result.to_json())
     else:

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from aprim.cli_support import EXIT_OK, EXIT_REFUTED, Subparsers
+from aprim.output_dir import claim_output_dir, claim_output_file, staged_file, staged_output
 
 __all__ = ["add_plan_path", "add_view"]
 
@@ -19,8 +20,11 @@ def _cmd_view(args: argparse.Namespace) -> int:
     if args.out is None:
         open_viewer(path)
         return EXIT_OK
-    for written in write_snapshots(path, Path(args.out)):
-        print(written)
+    target = claim_output_dir(args.out, force=args.force)
+    with staged_output(target) as tmp:
+        written = write_snapshots(path, tmp)
+    for name in written:
+        print(Path(args.out) / name.relative_to(tmp))
     return EXIT_OK
 
 
@@ -32,6 +36,8 @@ def add_view(sub: Subparsers) -> None:
     p.add_argument("--out", metavar="DIR",
                    help="write overview.png, topdown.png, hand_camera.png, base_camera.png here; "
                    "without it, open MuJoCo's passive viewer (needs a display)")
+    p.add_argument("--force", action="store_true",
+                   help="write into an existing directory aprim did not make (its files stay)")
     p.set_defaults(func=_cmd_view)
 
 
@@ -43,11 +49,13 @@ def _cmd_plan_path(args: argparse.Namespace) -> int:
     from sim.robot_model import DESCRIPTION
     from sim.world_loader import load_world, resolve_world_path
 
+    target = claim_output_file(args.out, suffix=".png")  # before any work, nothing written
     world_map = known_map(load_world(resolve_world_path(args.world)))
     start = resolve_place(world_map, args.start, "--from")
     goal = resolve_place(world_map, args.goal, "--to")
     radius = footprint_radius(DESCRIPTION)
-    result = plan_path_picture(world_map, start, goal, Path(args.out), robot_radius=radius)
+    with staged_file(target) as tmp:
+        result = plan_path_picture(world_map, start, goal, tmp, robot_radius=radius)
     print(f"{result.status.value}: {result.reason or 'path found'}")
     if result.ok:
         print(f"  {len(result.waypoints)} waypoints, length {result.length:.2f} m, "

@@ -36,8 +36,9 @@ from pathlib import Path
 
 from spec.errors import Location, SpecError
 
-__all__ = ["MANIFEST", "OutputMode", "OutputTarget", "claim_output_dir", "current_umask",
-           "is_aprim_output", "staged_output"]
+__all__ = ["MANIFEST", "OutputFile", "OutputMode", "OutputTarget", "claim_output_dir",
+           "claim_output_file", "current_umask", "is_aprim_output", "staged_file",
+           "staged_output"]
 
 MANIFEST = ".aprim-output.json"
 _MANIFEST_FORMAT = "aprim-output/1"
@@ -224,3 +225,57 @@ def staged_output(target: OutputTarget) -> Iterator[Path]:
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+# ------------------------------------------------------------------ single files (--out FILE)
+
+
+@dataclass(frozen=True, slots=True)
+class OutputFile:
+    path: Path           # the file to write (a symlink's target, resolved)
+    given: str
+    flag: str
+
+
+def claim_output_file(out: str | os.PathLike[str], *, flag: str = "--out",
+                      suffix: str | None = None) -> OutputFile:
+    """Check that the file ``out`` may be written (nothing is written); a located SpecError
+    when it is a directory, has the wrong suffix, or its folder cannot be made or written."""
+    given = os.fspath(out)
+    if not given.strip():
+        raise SpecError(_ARGS, flag, "an empty path")
+    if suffix is not None and not given.lower().endswith(suffix):
+        raise SpecError(_ARGS, flag, f"{given}: the file name must end in {suffix}")
+    path = Path(given)
+    if path.is_symlink() and not path.exists():
+        raise SpecError(_ARGS, flag, f"{given} is a dangling symbolic link")
+    path = path.resolve()
+    if path.is_dir():
+        raise SpecError(_ARGS, flag, f"{given} is a directory; give a file name")
+    if path.exists() and not path.is_file():
+        raise SpecError(_ARGS, flag, f"{given} is not a regular file")
+    parent = path.parent
+    while not parent.exists() and parent.parent != parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise SpecError(_ARGS, flag, f"{parent} is not a directory")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise SpecError(_ARGS, flag, f"{parent} is not writable")
+    return OutputFile(path, given, flag)
+
+
+@contextmanager
+def staged_file(target: OutputFile) -> Iterator[Path]:
+    """Yield a temporary sibling path (same suffix) to write; rename it onto the target on
+    success, remove it on any exception. The file's mode follows the umask."""
+    target.path.parent.mkdir(parents=True, exist_ok=True)
+    fd, name = tempfile.mkstemp(prefix=f".{target.path.name}.", suffix=target.path.suffix,
+                                dir=target.path.parent)
+    os.close(fd)
+    tmp = Path(name)
+    try:
+        yield tmp
+        os.chmod(tmp, 0o666 & ~current_umask())
+        os.replace(tmp, target.path)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -11,11 +11,11 @@ from their guards, so the pattern lists the outcomes of *primitive* runs only, i
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 from spec.errors import Location, SpecError
+from spec.json_input import json_location, loads_json, read_capped
 from spec.model import Mission, RowKind
 
 __all__ = ["OutcomePattern", "load_counterexample"]
@@ -50,8 +50,14 @@ class OutcomePattern:
         return n + repeats * max(cycle, 1)
 
 
-def _field(where: Location, path: str, message: str) -> SpecError:
-    return SpecError(where, path, message)
+class _Located:
+    """Turns a field path into the line and column of that value in the counterexample."""
+
+    def __init__(self, text: str, file: str) -> None:
+        self.text, self.file = text, file
+
+    def __call__(self, _where: Location, path: str, message: str) -> SpecError:
+        return SpecError(json_location(self.text, self.file, path), path, message)
 
 
 def load_counterexample(path: str | Path, mission: Mission | None = None) -> OutcomePattern:
@@ -63,34 +69,30 @@ def load_counterexample(path: str | Path, mission: Mission | None = None) -> Out
     """
     name = str(path)
     where = Location(name)
+    data = read_capped(path, MAX_BYTES, "counterexample")
     try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise SpecError(where, "", f"cannot read: {exc.strerror or exc}") from None
-    if len(data) > MAX_BYTES:
-        raise SpecError(where, "", "counterexample larger than 16 MiB")
-    try:
-        doc = json.loads(data.decode("utf-8"))
+        text = data.decode("utf-8")
     except UnicodeDecodeError:
         raise SpecError(Location(name, 1, 1), "", "not UTF-8 text") from None
-    except json.JSONDecodeError as exc:
-        raise SpecError(Location(name, exc.lineno, exc.colno), "", f"not JSON ({exc.msg})") from None
+    doc = loads_json(text, name)  # capped digits and nesting, no NaN
+    where = Location(name, 1, 1)
+    err = _Located(text, name)  # every field error names its line and column
     if not isinstance(doc, dict):
-        raise _field(where, "", "a counterexample is a JSON object")
+        raise err(where, "", "a counterexample is a JSON object")
     for key in ("mission", "source", "obligation"):
         if not isinstance(doc.get(key), str):
-            raise _field(where, key, "missing, or not a string")
+            raise err(where, key, "missing, or not a string")
     trace = doc.get("trace")
     if not isinstance(trace, dict) or not isinstance(trace.get("steps"), list):
-        raise _field(where, "trace.steps", "missing, or not a list")
+        raise err(where, "trace.steps", "missing, or not a list")
     loop = trace.get("loop_start")
     if loop is not None and (not isinstance(loop, int) or isinstance(loop, bool)):
-        raise _field(where, "trace.loop_start", "expected a step index or null")
+        raise err(where, "trace.loop_start", "expected a step index or null")
     steps = trace["steps"]
     if loop is not None and not 0 <= loop < len(steps):
-        raise _field(where, "trace.loop_start", f"{loop} is not a step of the trace")
+        raise err(where, "trace.loop_start", f"{loop} is not a step of the trace")
     if mission is not None and doc["mission"] != mission.name:
-        raise _field(where, "mission", f"a counterexample of {doc['mission']!r}, not of "
+        raise err(where, "mission", f"a counterexample of {doc['mission']!r}, not of "
                                        f"{mission.name!r}")
     rows: list[int] = []
     outcomes: list[str] = []
@@ -99,17 +101,17 @@ def load_counterexample(path: str | Path, mission: Mission | None = None) -> Out
         p = f"trace.steps[{i}]"
         if not isinstance(s, dict) or not isinstance(s.get("row"), int) or isinstance(
                 s.get("row"), bool):
-            raise _field(where, f"{p}.row", "missing, or not a row id")
+            raise err(where, f"{p}.row", "missing, or not a row id")
         out = s.get("outcome")
         if out is not None and out not in ("ok", "fail", "giveup"):
-            raise _field(where, f"{p}.outcome", f"unknown outcome {out!r}")
+            raise err(where, f"{p}.outcome", f"unknown outcome {out!r}")
         row = s["row"]
         kind = None
         if mission is not None:
             try:
                 kind = mission.row(row).kind
             except (KeyError, ValueError, IndexError):
-                raise _field(where, f"{p}.row", f"mission {mission.name!r} has no row {row}"
+                raise err(where, f"{p}.row", f"mission {mission.name!r} has no row {row}"
                              ) from None
         if i == loop:
             loop_run = len(outcomes)

@@ -29,6 +29,7 @@ from typing import Any
 from planner.executor import RunResult, StepRecord
 from planner.search import PlanResult
 from spec.errors import Location, SpecError
+from spec.json_input import loads_json, read_capped
 from spec.model import Mission, Outcome
 
 __all__ = [
@@ -234,12 +235,7 @@ def _fields(rec: dict[str, Any], spec: dict[str, tuple[type, ...]], loc: Locatio
 def read_trace(path: str | Path) -> TraceFile:
     """Read and validate a trace; every problem is a one-line :class:`SpecError`."""
     name = str(path)
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise SpecError(Location(name), "", f"cannot read: {exc.strerror or exc}") from None
-    if len(data) > MAX_TRACE_BYTES:
-        raise SpecError(Location(name), "", "trace larger than 256 MiB")
+    data = read_capped(path, MAX_TRACE_BYTES, "trace")  # a bounded read (replay /dev/zero)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
@@ -256,11 +252,7 @@ def read_trace(path: str | Path) -> TraceFile:
         loc = Location(name, n, 1)
         if not line.strip():
             raise SpecError(loc, "", "empty line in trace")
-        try:
-            rec = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise SpecError(Location(name, n, exc.colno), "",
-                            f"not JSON ({exc.msg}): the trace is corrupted") from None
+        rec = loads_json(line, name, line_offset=n - 1)  # capped digits, nesting, no NaN
         if not isinstance(rec, dict) or not isinstance(rec.get("digest"), str):
             raise SpecError(loc, "digest", "a trace record is an object with a digest")
         digest = rec.pop("digest")

@@ -54,6 +54,11 @@ class SimFaults:
     plan: FaultPlan = field(default_factory=FaultPlan)
     forced: tuple[ForcedFailure, ...] = ()
     source: str = ""
+    # where the names checked against the world were written (field path -> location)
+    where: tuple[tuple[str, Location], ...] = ()
+
+    def loc(self, path: str) -> Location:
+        return dict(self.where).get(path, Location(self.source or "<faults>"))
 
 
 def sim_faults_to_json(f: SimFaults) -> dict[str, Any]:
@@ -87,13 +92,16 @@ def _build(node: YNode, source: str) -> SimFaults:
         s.finish()
     if top.has("noise"):
         n = Fields(top.need("noise"), "noise")
-        noise = SensorNoise(n.num("encoder", 0.0, 0.0), n.num("range", 0.0, 0.0),
-                            n.num("range_dropout", 0.0, 0.0, 1.0), n.num("joint", 0.0, 0.0),
-                            n.num("pixel", 0.0, 0.0))
+        # caps: noise far past any sensor's range only overflows the simulation
+        noise = SensorNoise(n.num("encoder", 0.0, 0.0, 1.0), n.num("range", 0.0, 0.0, 10.0),
+                            n.num("range_dropout", 0.0, 0.0, 1.0), n.num("joint", 0.0, 0.0, 1.0),
+                            n.num("pixel", 0.0, 0.0, 255.0))
         n.finish()
+    where: list[tuple[str, Location]] = []
     obstacles = []
     for item, path in _items(top, "obstacles"):
         o = Fields(item, path)
+        where.append((f"{path}.name", o.loc_of("name").loc))
         obstacles.append(ObstacleAppears(o.text("name"), o.num("at", lo=0.0), _opt_num(o, "x"),
                                          _opt_num(o, "y"), _opt_num(o, "yaw")))
         o.finish()
@@ -102,6 +110,7 @@ def _build(node: YNode, source: str) -> SimFaults:
         t = Fields(top.need("target"), "target")
         which = t.text("kind", choices=("absent", "moved"))
         swap = t.text("swap_with") if t.has("swap_with") else None
+        where.append(("target.swap_with", t.loc_of("swap_with").loc))
         target = TargetFault("absent" if which == "absent" else "moved", t.num("at", 0.0, 0.0),
                              swap)
         t.finish()
@@ -112,9 +121,15 @@ def _build(node: YNode, source: str) -> SimFaults:
         occ = []
         for oi, opath in _items(c, "occlusions"):
             o = Fields(oi, f"{path}.{opath}")
-            occ.append(Occlusion(o.num("start", lo=0.0), o.num("end", lo=0.0),
-                                 o.num("x0", 0.25, 0.0, 1.0), o.num("y0", 0.25, 0.0, 1.0),
-                                 o.num("x1", 0.75, 0.0, 1.0), o.num("y1", 0.75, 0.0, 1.0)))
+            oc = Occlusion(o.num("start", lo=0.0), o.num("end", lo=0.0),
+                           o.num("x0", 0.25, 0.0, 1.0), o.num("y0", 0.25, 0.0, 1.0),
+                           o.num("x1", 0.75, 0.0, 1.0), o.num("y1", 0.75, 0.0, 1.0))
+            for lo_key, hi_key, lo, hi in (("start", "end", oc.start, oc.end),
+                                           ("x0", "x1", oc.x0, oc.x1), ("y0", "y1", oc.y0, oc.y1)):
+                if hi < lo:
+                    raise SpecError(o.loc_of(hi_key).loc, o.sub(hi_key),
+                                    f"{hi_key} {hi:g} is before {lo_key} {lo:g}")
+            occ.append(oc)
             o.finish()
         cameras.append(CameraFault("hand" if cam == "hand" else "base",
                                    c.num("dropout", 0.0, 0.0, 1.0), tuple(occ)))
@@ -123,6 +138,7 @@ def _build(node: YNode, source: str) -> SimFaults:
     for item, path in _items(top, "pushes"):
         p = Fields(item, path)
         fx, fy, fz = p.floats("force", 3)
+        where.append((f"{path}.book", p.loc_of("book").loc))
         pushes.append(BookPush(p.num("at", lo=0.0), p.num("duration", positive=True),
                                (fx, fy, fz), p.text("book") if p.has("book") else None))
         p.finish()
@@ -136,7 +152,7 @@ def _build(node: YNode, source: str) -> SimFaults:
     top.finish()
     full = FaultPlan(slip, plan.bias, noise, tuple(cameras), tuple(obstacles), target,
                      tuple(pushes))
-    return SimFaults(full, tuple(sorted(forced, key=lambda x: x.at)), source)
+    return SimFaults(full, tuple(sorted(forced, key=lambda x: x.at)), source, tuple(where))
 
 
 def parse_sim_faults(text: str, file: str = "<faults>") -> SimFaults:
@@ -150,17 +166,16 @@ def load_sim_faults(path: str | Path) -> SimFaults:
 
 def check_against_world(f: SimFaults, world: World) -> None:
     """Refuse names the world does not have (hidden obstacles, books)."""
-    where = Location(f.source or "<faults>")
     hidden = {o.name for o in world.obstacles if o.hidden}
     for i, o in enumerate(f.plan.obstacles):
         if o.name not in hidden:
-            raise SpecError(where, f"obstacles[{i}].name",
+            raise SpecError(f.loc(f"obstacles[{i}].name"), f"obstacles[{i}].name",
                             f"world {world.name!r} has no hidden obstacle {o.name!r} "
                             f"(it has: {', '.join(sorted(hidden)) or 'none'})")
     books = {b.id for b in world.catalogue}
     t = f.plan.target
     if t is not None and t.swap_with is not None and t.swap_with not in books:
-        raise SpecError(where, "target.swap_with", f"no book {t.swap_with!r} in the world")
+        raise SpecError(f.loc("target.swap_with"), "target.swap_with", f"no book {t.swap_with!r} in the world")
     for i, p in enumerate(f.plan.pushes):
         if p.book is not None and p.book not in books:
-            raise SpecError(where, f"pushes[{i}].book", f"no book {p.book!r} in the world")
+            raise SpecError(f.loc(f"pushes[{i}].book"), f"pushes[{i}].book", f"no book {p.book!r} in the world")

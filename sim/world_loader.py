@@ -40,6 +40,7 @@ __all__ = [
 ]
 
 DEFAULT_WORLD = Path(__file__).resolve().parent / "worlds" / "office.yaml"
+MAX_ROOM_SIDE_M = 40.0  # cap: a 40 m x 40 m room is an 800 x 800 RGVG grid, a 3200 px picture
 ROBOT_CLEARANCE = 0.35  # half the robot's footprint diagonal-ish: stand poses need this much room
 
 WALLS: tuple[str, ...] = ("north", "south", "east", "west")
@@ -101,6 +102,10 @@ def _room(f: Fields) -> RoomSpec:
         raise SpecError(f.loc_of("xmax").loc, f.sub("xmax"), "room must be at least 2 m wide")
     if room.ymax - room.ymin < 2.0:
         raise SpecError(f.loc_of("ymax").loc, f.sub("ymax"), "room must be at least 2 m deep")
+    for key, span in (("xmax", room.xmax - room.xmin), ("ymax", room.ymax - room.ymin)):
+        if span > MAX_ROOM_SIDE_M:  # the RGVG grid and the pictures grow with the area
+            raise SpecError(f.loc_of(key).loc, f.sub(key), f"room side {span:g} m is larger "
+                            f"than the {MAX_ROOM_SIDE_M:g} m aprim handles")
     f.finish()
     return room
 
@@ -268,6 +273,12 @@ def _build(node: YNode, source: Path) -> World:
                                 f"marker id {lm.marker_id} already used by {other.name!r}")
         landmarks.append(lm)
     obstacles = tuple(_obstacle(f) for f, _ in _items(top, "obstacles", False))
+    seen_names: set[str] = set()
+    for (f, _node), o in zip(_items(top, "obstacles", False), obstacles):
+        if o.name in seen_names:
+            raise SpecError(f.loc_of("name").loc, f.sub("name"),
+                            f"a second obstacle named {o.name!r}")
+        seen_names.add(o.name)
     top.finish()
 
     world = World(name, source, room, doors, start, desk, tuple(shelves), tuple(catalogue),

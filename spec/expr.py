@@ -142,7 +142,7 @@ Expr = Union[Const, Var, Not, BoolOp, Compare, Arith, Neg]
 # ---------------------------------------------------------------- tokens
 
 _TOKEN = re.compile(
-    r"\s*(?:(?P<int>\d+)|(?P<name>[A-Za-z_][A-Za-z0-9_]*)|(?P<op>==|!=|<=|>=|<|>|\+|-|\(|\)))"
+    r"\s*(?:(?P<int>[0-9]+)|(?P<name>[A-Za-z_][A-Za-z0-9_]*)|(?P<op>==|!=|<=|>=|<|>|\+|-|\(|\)))"
 )
 _KEYWORDS = {"and", "or", "not", "implies", "true", "false", "old"}
 
@@ -277,9 +277,14 @@ class _Parser:
 
     def sum(self) -> _Raw:
         left = self.unary()
+        terms = 1  # a chain of n terms is a tree n deep: it counts against the depth cap
         while True:
             tok = self.peek()
             if tok.kind == "op" and tok.text in ("+", "-"):
+                terms += 1
+                if self.depth + terms > MAX_EXPR_DEPTH:
+                    raise self.error(tok.pos, f"a sum of more terms than the expression "
+                                     f"depth limit ({MAX_EXPR_DEPTH}) allows")
                 self.take()
                 left = _Raw("arith", tok.pos, tok.text, (left, self.unary()))
             else:
