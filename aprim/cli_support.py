@@ -25,6 +25,7 @@ __all__ = [
     "positive_int",
     "progress_bar",
     "seed",
+    "workers_count",
     "write_atomic_bytes",
 ]
 
@@ -67,6 +68,16 @@ def int_at_least(low: int, what: str) -> Callable[[str], int]:
 
 
 positive_int = int_at_least(1, "must be at least 1")
+MAX_WORKERS = 64  # more processes than this only thrash a machine (each holds a mission)
+
+
+def workers_count(text: str) -> int:
+    value = positive_int(text)
+    if value > MAX_WORKERS:
+        raise argparse.ArgumentTypeError(f"at most {MAX_WORKERS} worker processes: {text!r}")
+    return value
+
+
 seed = int_at_least(0, "a seed is not negative")
 
 

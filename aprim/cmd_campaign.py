@@ -18,6 +18,7 @@ from aprim.cli_support import (
     positive_int,
     progress_bar,
     seed,
+    workers_count,
     write_atomic_bytes,
 )
 from aprim.output_dir import claim_output_file
@@ -57,7 +58,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         if args.trace:
             print(f"trace written to {args.trace}")
         return EXIT_OK if r.ok else EXIT_REFUTED
-    result = run_campaign(mission, args.runs, seed=args.seed, workers=args.workers,
+    result = run_campaign(mission, args.runs, seed=args.seed,
+                          workers=min(args.workers, args.runs),
                           backend=args.backend, engine=args.engine, fault_plan=plan,
                           unverified=args.unverified, step_limit=args.step_limit,
                           progress=progress_bar(args.runs))
@@ -124,7 +126,8 @@ def add_campaign(sub: Subparsers) -> None:
                    help="mission file, or the name of a bundled mission (default: book_fetch)")
     p.add_argument("--runs", type=positive_int, default=1000)
     p.add_argument("--seed", type=seed, default=0)
-    p.add_argument("--workers", type=positive_int, default=1)
+    p.add_argument("--workers", type=workers_count, default=1,
+                   help="worker processes (at most 64, and never more than the runs)")
     p.add_argument("--backend", choices=("abstract", "sim"), default="abstract",
                    help="abstract (default): contract-faithful primitives; sim: MuJoCo runs "
                    "with random worlds and faults drawn from the seed")

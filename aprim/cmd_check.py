@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+
 from aprim.cli_support import Subparsers, positive_float
 from aprim.output_dir import claim_output_dir, staged_output
 

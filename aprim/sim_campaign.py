@@ -11,7 +11,9 @@ from planner.calibration import estimate_rates, predicted_goal_rate
 from planner.executor import Executor
 from planner.verification import Verification
 from planner.world_campaign import (
+    CampaignInterrupted,
     Progress,
+    RunsLost,
     ShrunkRun,
     WorldRun,
     failure_signature,
@@ -71,7 +73,15 @@ def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
     limit = step_limit or Executor(mission, verification=verification).step_limit
     fn = SimCampaignRun(mission, world, verification, limit, ranges or CampaignFaultRanges())
     t0 = time.perf_counter()
-    results = run_world_runs(fn, runs, seed, workers=workers, engine=engine, progress=progress)
+    lost: tuple[int, ...] = ()
+    partial = False
+    try:
+        results = run_world_runs(fn, runs, seed, workers=workers, engine=engine,
+                                 progress=progress)
+    except CampaignInterrupted as stop:  # Ctrl-C: the workers are gone; report what finished
+        results, partial, shrink = stop.finished, True, False
+    except RunsLost as gone:
+        results, lost = gone.finished, tuple(gone.lost)
     seconds = time.perf_counter() - t0
     rates = estimate_rates(o for r in results for o in r.outcomes)
     predicted = predicted_goal_rate(mission, rates)
@@ -84,7 +94,8 @@ def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
             seen.add(failure_signature(r))
             shrunk.append(shrink_faults(fn, r))
     return WorldCampaignResult(mission.name, "sim", tuple(results), seed, workers, engine,
-                               seconds, rates, predicted, tuple(shrunk), replay_hint)
+                               seconds, rates, predicted, tuple(shrunk), replay_hint,
+                               requested=runs, lost=lost, partial=partial)
 
 
 def replay_run(mission: Mission, world: World, seed: int, index: int,

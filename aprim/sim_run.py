@@ -157,11 +157,11 @@ def prepare_sim_run(mission: str | None, *, world: str | None, seed: int, faults
                     replay: str | None, unverified: bool, step_limit: int | None,
                     out: Path, force: bool = False) -> SimJob:
     """Load and check every input; raises :class:`spec.errors.SpecError` (located) on bad ones."""
+    from aprim.output_dir import claim_output_dir
     from planner.counterexample import load_counterexample
     from sim.fault_file import check_against_world, load_sim_faults
     from sim.world_loader import load_world, resolve_world_path
     from spec.bundled import resolve_mission_path
-    from aprim.output_dir import claim_output_dir
     from spec.loader import load_mission
 
     pattern = None

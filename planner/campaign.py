@@ -24,7 +24,7 @@ from planner.abstract_backend import BackendFactory
 from planner.abstract_run import AbstractRun, run_abstract
 from planner.campaign_runs import CampaignSpec, FailedRun, make_executor, merge_chunks
 from planner.compiled import CompiledMission, Edge, table_edges
-from planner.engines import Progress, chunk_ranges, run_chunks
+from planner.engines import Progress, chunk_ranges, run_chunks_checked
 from planner.executor import Executor, RunStatus, default_step_limit
 from planner.fault_plans import (
     FaultPlan,
@@ -111,6 +111,9 @@ class CampaignResult:
     seconds: float
     step_limit: int
     exit_code_refused: int = 1
+    requested: int = 0      # runs asked for (``runs`` counts those that finished)
+    lost: int = 0           # runs whose worker died twice: never counted, exit code 1
+    partial: bool = False   # interrupted (Ctrl-C): the counts are of the runs that finished
 
     # ------------------------------------------------------------ derived
 
@@ -141,7 +144,9 @@ class CampaignResult:
         """0: every run ended in GOAL or GIVEUP; 1: some did not (or the mission is unproved)."""
         if self.refused:
             return self.exit_code_refused
-        return 0 if self.violations == 0 else 1
+        if self.partial:
+            return 130
+        return 0 if self.violations == 0 and self.lost == 0 else 1
 
     # ------------------------------------------------------------ outputs
 
@@ -163,6 +168,7 @@ class CampaignResult:
                             "seed": self.longest[2]},
             "failures": [f.to_json() for f in self.failures],
             "seconds": self.seconds, "runs_per_second": self.runs_per_second,
+            "requested": self.requested or self.runs, "lost": self.lost, "partial": self.partial,
         }
 
     def to_json(self) -> str:
@@ -217,6 +223,12 @@ class CampaignResult:
             f"{self.longest[2]}); mean {self.total_steps / max(self.runs, 1):.2f} steps",
             f"{self.runs_per_second:.0f} runs/s ({self.seconds:.2f} s)",
         ]
+        if self.partial:
+            lines.insert(0, f"PARTIAL (interrupted): {self.runs} of {self.requested} runs "
+                         "finished; the figures below are of those runs only")
+        if self.lost:
+            lines.append(f"LOST {self.lost} of {self.requested} runs: their worker process "
+                         "died twice; they are not counted above")
         for f in self.failures:
             lines.append(f"FAILED {f.count}x {f.status} {f.check} at row {f.row}: {f.reason}")
             lines.append(f"  shrunk from {f.original_steps} to {f.steps} steps, schedule "
@@ -255,21 +267,24 @@ def run_campaign(mission: Mission, runs: int, seed: int = 0, workers: int = 1,
                               failures=(), seconds=0.0, exit_code_refused=v.exit_code,
                               **common)  # type: ignore[arg-type]
     spec = CampaignSpec(mission, plan, seed, limit, v, backend)
-    chunks = run_chunks(spec, chunk_ranges(runs, workers), workers=workers, engine=engine,
-                        progress=progress)
-    merged = merge_chunks(chunks)
+    done = run_chunks_checked(spec, chunk_ranges(runs, workers), workers=workers,
+                              engine=engine, progress=progress)
+    merged = merge_chunks(done.chunks)
+    lost = sum(b - a for a, b in done.lost)
     seconds = time.perf_counter() - t0
     edge_counts = dict.fromkeys(all_edges, 0)
     edge_counts.update(merged.edges)
     failures: list[ShrunkFailure] = []
     ex = make_executor(spec) if merged.failures else None
-    for f in merged.failures:
-        failures.append(_shrunk(spec, ex, f, merged.signatures[f.signature], shrink))
+    for f in merged.failures:  # after a Ctrl-C: report, do not shrink
+        failures.append(_shrunk(spec, ex, f, merged.signatures[f.signature],
+                                shrink and not done.interrupted))
     return CampaignResult(runs=merged.runs, refused=False,
                           statuses=tuple(sorted(merged.statuses.items())),
                           edges=tuple(sorted(edge_counts.items())),
                           total_steps=merged.total_steps, longest=merged.longest,
-                          failures=tuple(failures), seconds=seconds,
+                          failures=tuple(failures), seconds=seconds, requested=runs,
+                          lost=0 if done.interrupted else lost, partial=done.interrupted,
                           **common)  # type: ignore[arg-type]
 
 

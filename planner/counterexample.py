@@ -123,8 +123,8 @@ def load_counterexample(path: str | Path, mission: Mission | None = None) -> Out
     if loop_run is not None and loop_run >= len(outcomes):
         loop_run = None  # a cycle of decision rows only: nothing to force
     stuck = trace.get("stuck")
-    text = trace.get("text") if isinstance(trace.get("text"), str) else ""
+    shown = trace.get("text") if isinstance(trace.get("text"), str) else ""
     pattern = OutcomePattern(doc["mission"], doc["source"], doc["obligation"], tuple(outcomes),
                              loop_run, tuple(rows), stuck if isinstance(stuck, str) else None,
-                             str(text), loop if loop is not None else 0)
+                             str(shown), loop if loop is not None else 0)
     return pattern

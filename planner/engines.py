@@ -12,13 +12,16 @@ from __future__ import annotations
 import multiprocessing
 import os
 from collections.abc import Callable
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 from planner.campaign_runs import CampaignSpec, ChunkResult, make_executor, run_chunk
+from planner.worker_pool import run_tasks
 
-__all__ = ["ENGINES", "Progress", "chunk_ranges", "ray_available", "run_chunks"]
+__all__ = ["ENGINES", "ChunkRun", "Progress", "chunk_ranges", "ray_available", "run_chunks",
+           "run_chunks_checked"]
 
 ENGINES = ("local", "ray")
 
@@ -45,23 +48,44 @@ def ray_available() -> bool:
     return True
 
 
+@dataclass(frozen=True, slots=True)
+class ChunkRun:
+    """What came back: the finished chunks in order, the runs lost, whether it was cut short."""
+
+    chunks: list[ChunkResult]
+    lost: tuple[tuple[int, int], ...] = ()   # chunk ranges whose worker died twice / never ran
+    interrupted: bool = False                # Ctrl-C: a partial campaign
+
+
 def run_chunks(spec: CampaignSpec, chunks: list[tuple[int, int]], *, workers: int = 1,
                engine: str = "local", progress: Progress | None = None) -> list[ChunkResult]:
     """Run every chunk; the list comes back in chunk order."""
+    return run_chunks_checked(spec, chunks, workers=workers, engine=engine,
+                              progress=progress).chunks
+
+
+def run_chunks_checked(spec: CampaignSpec, chunks: list[tuple[int, int]], *, workers: int = 1,
+                       engine: str = "local", progress: Progress | None = None) -> ChunkRun:
+    """Run every chunk; a dead worker's chunks are re-run once, then reported lost; Ctrl-C
+    stops every worker and returns what finished (see :mod:`planner.worker_pool`)."""
     total = sum(b - a for a, b in chunks)
     if engine == "ray":
-        return _run_ray(spec, chunks, workers, progress, total)
+        return ChunkRun(_run_ray(spec, chunks, workers, progress, total))
     if engine != "local":
         raise ValueError(f"unknown engine {engine!r} (expected one of {', '.join(ENGINES)})")
     if workers <= 1 or len(chunks) <= 1:
         ex = make_executor(spec)
-        out, done = [], 0
-        for a, b in chunks:
-            out.append(run_chunk(spec, a, b, ex))
+        out: list[ChunkResult] = []
+        done = 0
+        for k, (a, b) in enumerate(chunks):
+            try:
+                out.append(run_chunk(spec, a, b, ex))
+            except KeyboardInterrupt:
+                return ChunkRun(out, tuple(chunks[k:]), True)
             done += b - a
             if progress:
                 progress(done, total)
-        return out
+        return ChunkRun(out)
     return _run_processes(spec, chunks, workers, progress, total)
 
 
@@ -72,28 +96,26 @@ def _shard(spec: CampaignSpec, ranges: list[tuple[int, int]]) -> list[ChunkResul
 
 
 def _run_processes(spec: CampaignSpec, chunks: list[tuple[int, int]], workers: int,
-                   progress: Progress | None, total: int) -> list[ChunkResult]:
+                   progress: Progress | None, total: int) -> ChunkRun:
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     ctx = multiprocessing.get_context(method)
     # Tasks of a few chunks each: long enough to amortise each worker's memo tables, short
     # enough for load balance and a moving progress bar.
     per_task = max(1, len(chunks) // (workers * 2))
     tasks = [chunks[i:i + per_task] for i in range(0, len(chunks), per_task)]
-    results: dict[int, list[ChunkResult]] = {}
     done = 0
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-        futures: dict[Future[list[ChunkResult]], int] = {
-            pool.submit(_shard, spec, t): k for k, t in enumerate(tasks)}
-        pending = set(futures)
-        while pending:
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in finished:
-                k = futures[fut]
-                results[k] = fut.result()
-                done += sum(b - a for a, b in tasks[k])
-                if progress:
-                    progress(done, total)
-    return [r for k in sorted(results) for r in results[k]]
+
+    def finished(k: int, _value: list[ChunkResult]) -> None:
+        nonlocal done
+        done += sum(b - a for a, b in tasks[k])
+        if progress:
+            progress(done, total)
+
+    out = run_tasks(partial(_shard, spec), tasks, workers=workers, context=ctx,
+                    on_done=finished)
+    results = [r for k in sorted(out.results) for r in out.results[k]]
+    lost = tuple(c for k in out.lost for c in tasks[k])
+    return ChunkRun(results, lost, out.interrupted)
 
 
 def _run_ray(spec: CampaignSpec, chunks: list[tuple[int, int]], workers: int,

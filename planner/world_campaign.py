@@ -19,14 +19,16 @@ import multiprocessing
 import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any, Protocol
 
 from planner.campaign_runs import run_seeds
+from planner.worker_pool import run_tasks
 
-__all__ = ["RunFn", "WorldRun", "failure_signature", "run_world_runs", "shrink_faults"]
+__all__ = ["CampaignInterrupted", "RunFn", "RunsLost", "WorldRun", "failure_signature",
+           "run_world_runs", "shrink_faults"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -103,14 +105,36 @@ def run_world_runs(fn: RunFn, runs: int, seed: int, *, workers: int = 1,
     else:
         # "spawn", never "fork": a simulated run renders through EGL, and a child forked from
         # a process that already holds an EGL context hangs when it makes its own renderer.
-        with ProcessPoolExecutor(max_workers=workers,
-                                 mp_context=multiprocessing.get_context("spawn")) as pool:
-            pending: set[Future[WorldRun]] = {pool.submit(_one, fn, i, s) for i, s in jobs}
-            while pending:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    done(fut.result())
+        # A dead worker's run is re-run once, then lost; Ctrl-C kills every worker at once
+        # (planner.worker_pool). What did not finish is left out: the caller reports it.
+        outcome = run_tasks(partial(_one_job, fn), jobs, workers=workers,
+                            context=multiprocessing.get_context("spawn"),
+                            on_done=lambda _k, r: done(r))
+        if outcome.interrupted:
+            raise CampaignInterrupted([out[i] for i in sorted(out)], runs)
+        if outcome.lost:
+            raise RunsLost([out[i] for i in sorted(out)], [jobs[k][0] for k in outcome.lost])
     return [out[i] for i in range(runs)]
+
+
+class CampaignInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a multi-worker campaign: ``finished`` holds the runs that completed."""
+
+    def __init__(self, finished: list[WorldRun], requested: int) -> None:
+        super().__init__("interrupted")
+        self.finished, self.requested = finished, requested
+
+
+class RunsLost(Exception):
+    """Some runs' worker process died twice; ``finished`` holds the others."""
+
+    def __init__(self, finished: list[WorldRun], lost: list[int]) -> None:
+        super().__init__(f"{len(lost)} runs lost")
+        self.finished, self.lost = finished, lost
+
+
+def _one_job(fn: RunFn, job: tuple[int, int]) -> WorldRun:
+    return fn(job[0], job[1])
 
 
 def _ray(fn: RunFn, jobs: Sequence[tuple[int, int]], workers: int,

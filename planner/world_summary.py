@@ -29,6 +29,9 @@ class WorldCampaignResult:
     predicted_goal: float | None
     shrunk: tuple[ShrunkRun, ...]
     replay_hint: str = ""    # command prefix: append "--run-index I --keep-faults ..."
+    requested: int = 0       # runs asked for (``runs`` holds those that finished)
+    lost: tuple[int, ...] = ()   # run indices whose worker died twice (exit code 1)
+    partial: bool = False    # interrupted (Ctrl-C): exit code 130
 
     @property
     def n(self) -> int:
@@ -64,7 +67,9 @@ class WorldCampaignResult:
         return {k: max((float(x[k]) for x in f), default=0.0) for k in keys}
 
     def exit_code(self) -> int:
-        return 0 if not self.failures else 1
+        if self.partial:
+            return 130
+        return 0 if not self.failures and not self.lost else 1
 
     def command(self, s: ShrunkRun) -> str:
         keep = ",".join(str(k) for k in s.keep) or "none"
@@ -87,6 +92,8 @@ class WorldCampaignResult:
                       for p, n, a, b, c in self.rates.table()],
             "sim_seconds": sum(r.sim_seconds for r in self.runs),
             "seconds": self.seconds,
+            "requested": self.requested or self.n, "lost": list(self.lost),
+            "partial": self.partial,
             "shrunk": [{"signature": list(s.signature), "run": s.run.index, "seed": s.run.seed,
                         "keep": list(s.keep), "faults": [s.run.faults[k] for k in s.keep],
                         "reason": s.run.reason, "tests": s.tests, "command": self.command(s)}
@@ -104,7 +111,12 @@ class WorldCampaignResult:
         lo, hi = self.goal_interval
         mr = self.max_restore()
         sim = sum(r.sim_seconds for r in self.runs)
-        lines = [
+        lines = [f"PARTIAL (interrupted): {self.n} of {self.requested} runs finished; the "
+                 "figures below are of those runs only"] if self.partial else []
+        if self.lost:
+            lines.append(f"LOST runs {', '.join(map(str, self.lost))}: their worker process "
+                         "died twice; they are not counted below")
+        lines += [
             f"campaign {self.mission} on {self.backend}: {self.n} runs, seed {self.seed}, "
             f"{self.workers} worker(s), engine {self.engine}",
             "outcomes: " + ", ".join(f"{k} {v}" for k, v in
