@@ -53,6 +53,11 @@ def build_parser() -> Parser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    import os
+
+    from aprim.headless import choose_gl_backend, render_hint
+
+    choose_gl_backend(os.environ)  # before anything imports MuJoCo
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
@@ -66,8 +71,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_USAGE
     except BrokenPipeError:
         # the reader (e.g. `| head`) went away: stop quietly, as Unix tools do
-        import os
-
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_OK
     except OSError as exc:
@@ -77,6 +80,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         sys.stderr.write("aprim: interrupted\n")
         return 130
+    except Exception as exc:  # MuJoCo's FatalError when no renderer can be opened
+        if type(exc).__module__.startswith("mujoco"):
+            sys.stderr.write(render_hint(exc) + "\n")
+            return EXIT_USAGE
+        raise
 
 
 if __name__ == "__main__":  # pragma: no cover

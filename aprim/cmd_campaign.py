@@ -42,7 +42,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         raise SpecError(Location("<arguments>"), "--rates-out", "only with --backend sim (the "
                         "abstract backend's outcome rates are those of its fault plan)")
     mission = load_mission(resolve_mission_path(args.mission))
-    plan = load_fault_plan(args.faults) if args.faults else None
+    plan = load_fault_plan(args.faults, mission) if args.faults else None
     # file arguments are checked before any run, not after the whole campaign
     if args.junit:
         claim_output_file(args.junit, flag="--junit")

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 from aprim.cli_support import EXIT_OK, Subparsers, write_atomic_bytes
+from aprim.output_dir import claim_output_file
 from spec.errors import Location, SpecError
 
 __all__ = ["add_analyze", "add_export"]
@@ -23,6 +24,11 @@ def _cmd_export(args: argparse.Namespace) -> int:
 
     mission = load_mission(resolve_mission_path(args.mission))
     cex = None
+    if args.highlight is not None and args.to not in ("dot", "png", "svg"):
+        raise SpecError(Location("<arguments>"), "--highlight", f"draws a counterexample on a "
+                        f"picture (--to dot, png or svg), not --to {args.to}")
+    if args.out is not None:
+        claim_output_file(args.out)  # a directory or an unwritable folder: before any work
     if args.highlight is not None:
         report = check(mission)
         refuted = [v for v in report.verdicts if v.status is Status.REFUTED and v.traces

@@ -46,7 +46,7 @@ def _run_abstract(args: argparse.Namespace) -> int:
         raise SpecError(Location("<arguments>"), "--replay" if args.replay else "--world",
                         "only with --backend sim")
     mission = load_mission(resolve_mission_path(args.mission or "book_fetch"))
-    plan = load_fault_plan(args.faults) if args.faults else None
+    plan = load_fault_plan(args.faults, mission) if args.faults else None
     target = claim_output_dir(args.out, force=args.force)
     with staged_output(target) as tmp:
         run = run_abstract(mission, seed=args.seed, fault_plan=plan, unverified=args.unverified,

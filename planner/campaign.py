@@ -61,9 +61,13 @@ def wilson(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float,
 
 
 def replay_command(mission: Mission, schedule: tuple[Outcome, ...], seed: int,
-                   unverified: bool) -> str:
+                   unverified: bool, step_limit: int | None = None) -> str:
+    """The command that re-runs one campaign run. An empty schedule (the run ended before
+    any outcome was chosen) is written ``ok``: no choice is ever read from it."""
     parts = ["aprim", "campaign", mission.source, "--replay-schedule",
-             render_schedule(schedule), "--seed", str(seed)]
+             render_schedule(schedule) or "ok", "--seed", str(seed)]
+    if step_limit is not None:
+        parts += ["--step-limit", str(step_limit)]
     if unverified:
         parts.append("--unverified")
     return " ".join(shlex.quote(p) for p in parts)
@@ -307,7 +311,9 @@ def _shrunk(spec: CampaignSpec, ex: Executor | None, f: FailedRun, count: int,
     return ShrunkFailure(status, check, row, count, f.index, f.reason, schedule, steps,
                          f.steps, f.seed,
                          replay_command(spec.mission, schedule, f.seed,
-                                        not spec.verification.verified))
+                                        not spec.verification.verified,
+                                        None if spec.step_limit == default_step_limit(
+                                            ex.compiled) else spec.step_limit))
 
 
 def replay_schedule(mission: Mission, schedule: str | Schedule, seed: int, *,

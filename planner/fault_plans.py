@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any, Protocol, Union
 
 from spec.errors import Location, SpecError
-from spec.model import Outcome, OutcomeRates, Row
+from spec.model import Mission, Outcome, OutcomeRates, Row, RowKind
 from spec.yaml_source import YMap, YNode, YScalar, YSeq, parse_yaml, read_yaml_file
 
 __all__ = [
@@ -171,11 +171,14 @@ def render_schedule(outcomes: Sequence[Outcome]) -> str:
 def parse_schedule(text: str, where: Location = Location("--replay-schedule")) -> Schedule:
     """Parse ``ok,fail,giveup,...`` into a cyclic :class:`Schedule`."""
     out = []
-    col = 1
+    col = 0  # offset inside the text; the location is where the text starts
+    if not text.strip():
+        raise SpecError(where, "", "an empty schedule (expected outcomes like ok,fail,ok)")
     for part in text.split(","):
         word = part.strip().lower()
         if word not in _BY_NAME:
-            raise SpecError(Location(where.file, where.line, col), "",
+            at = where.shifted(col + len(part) - len(part.lstrip()))
+            raise SpecError(at, "", "an empty outcome between two commas" if not word else
                             f"unknown outcome {part.strip()!r} (expected ok, fail or giveup)")
         out.append(_BY_NAME[word])
         col += len(part) + 1
@@ -201,8 +204,9 @@ def fault_plan_to_json(plan: FaultPlan) -> dict[str, Any]:
 
 
 class _Reader:
-    def __init__(self, field_prefix: str) -> None:
+    def __init__(self, field_prefix: str, known: frozenset[str] | None = None) -> None:
         self.prefix = field_prefix
+        self.known = known  # the mission's primitive names, when the plan is for one
 
     def f(self, field: str) -> str:
         return f"{self.prefix}.{field}" if self.prefix and field else (self.prefix or field)
@@ -221,7 +225,8 @@ class _Reader:
 
     def outcomes(self, node: YNode, field: str) -> tuple[Outcome, ...]:
         if isinstance(node, YScalar) and isinstance(node.value, str):
-            return parse_schedule(node.value, node.loc).outcomes
+            # a quoted string starts one column after its quote; a block scalar is not exact
+            return parse_schedule(node.value, node.loc.shifted(0 if node.plain else 1)).outcomes
         if not isinstance(node, YSeq):
             raise self.err(node, field, "expected a list of outcomes")
         out = []
@@ -229,6 +234,8 @@ class _Reader:
             if not isinstance(item, YScalar) or item.value not in _BY_NAME:
                 raise self.err(item, f"{field}[{i}]", "expected ok, fail or giveup")
             out.append(_BY_NAME[str(item.value)])
+        if not out:
+            raise self.err(node, field, "an empty schedule (expected at least one outcome)")
         return tuple(out)
 
     def rates(self, node: YNode, field: str) -> OutcomeRates:
@@ -276,6 +283,10 @@ class _Reader:
                 if not isinstance(p, YMap):
                     raise self.err(p, "primitives", "expected a mapping")
                 for k, v in p.items:
+                    if self.known is not None and str(k.value) not in self.known:
+                        raise SpecError(k.loc, self.f(f"primitives.{k.value}"),
+                                        f"the mission runs no primitive {k.value!r} (it "
+                                        f"runs: {', '.join(sorted(self.known))})")
                     prims.append((str(k.value), self.rates(v, f"primitives.{k.value}")))
             return Rates(default, tuple(prims))
         if kind == "random-schedules":
@@ -297,9 +308,12 @@ class _Reader:
                        f"random-schedules)")
 
 
-def load_fault_plan(path: str | Path) -> FaultPlan:
-    """Read a fault plan file (YAML or JSON); raises a located :class:`SpecError`."""
-    return _Reader("").plan(read_yaml_file(path))
+def load_fault_plan(path: str | Path, mission: Mission | None = None) -> FaultPlan:
+    """Read a fault plan file (YAML or JSON); raises a located :class:`SpecError` (with
+    ``mission``: also for rates of a primitive the mission never runs)."""
+    known = None if mission is None else frozenset(
+        r.primitive for r in mission.rows if r.kind is RowKind.ACTION)
+    return _Reader("", known).plan(read_yaml_file(path))
 
 
 def fault_plan_from_json(data: Mapping[str, Any], where: Location, field: str) -> FaultPlan:

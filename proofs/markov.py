@@ -82,6 +82,8 @@ class Analysis:
     def to_json(self) -> str:
         """JSON object; infinite values are the string ``"inf"``."""
         def num(x: float | None) -> float | str | None:
+            if x is not None and math.isnan(x):
+                return None  # NaN is not JSON
             return "inf" if x is not None and math.isinf(x) else x
         return json.dumps({
             "mission": self.mission, "states": self.states,

@@ -148,10 +148,15 @@ def _row_id(key: YScalar, field: str) -> int:
     return key.value
 
 
+MAX_DURATION_S = 1e9  # ~32 years: larger ones only overflow expected times into inf - inf
+
+
 def _duration(node: YNode, field: str) -> float:
     d = _number(node, field)
     if d < 0:
         raise _err(node, field, "a duration cannot be negative")
+    if d > MAX_DURATION_S:
+        raise _err(node, field, f"a duration above {MAX_DURATION_S:g} s")
     return d
 
 

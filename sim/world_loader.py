@@ -53,15 +53,19 @@ def shipped_worlds() -> tuple[Path, ...]:
 
 
 def resolve_world_path(arg: str | Path) -> Path:
-    """``arg`` as a path if it exists, else the shipped world of that name (``office``).
+    """The shipped world a bare name (``office``) names, else ``arg`` as a path.
 
     A path that does not exist is returned unchanged, so that loading it reports the missing
     file by name.
     """
+    from spec.bundled import is_bare_name
+
     path = Path(arg)
+    by_name = {p.stem: p for p in shipped_worlds()}
+    if str(arg) in by_name and is_bare_name(str(arg)):  # ``office`` is the shipped world,
+        return by_name[str(arg)]                       # ``./office`` a file of that name
     if path.exists():
         return path
-    by_name = {p.stem: p for p in shipped_worlds()}
     return by_name.get(str(arg), path)
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from importlib import resources
 from pathlib import Path
 
-__all__ = ["bundled_missions", "resolve_mission_path"]
+__all__ = ["bundled_missions", "is_bare_name", "resolve_mission_path"]
 
 
 def bundled_missions() -> dict[str, Path]:
@@ -19,12 +19,22 @@ def bundled_missions() -> dict[str, Path]:
 
 
 def resolve_mission_path(arg: str) -> Path:
-    """``arg`` as a path if it exists, else the bundled mission of that name, else ``arg``.
+    """The bundled mission ``arg`` names, else ``arg`` as a path.
 
-    A path that does not exist is returned unchanged, so that loading it reports the missing
-    file with its name.
+    A bare bundled name (``book_fetch``: no folder, no suffix) always means the bundled
+    mission, even when the working directory holds a file of that name (write
+    ``./book_fetch`` for the file), so a stray file cannot silently replace it. A path that
+    does not exist is returned unchanged, so that loading it reports the missing file by name.
     """
     path = Path(arg)
+    bundled = bundled_missions()
+    if arg in bundled and is_bare_name(arg):
+        return bundled[arg]
     if path.exists():
         return path
-    return bundled_missions().get(arg, path)
+    return bundled.get(arg, path)
+
+
+def is_bare_name(arg: str) -> bool:
+    """True for ``book_fetch``, false for ``./book_fetch``, ``dir/x`` and ``x.yaml``."""
+    return "/" not in arg and "\\" not in arg and "." not in arg

@@ -164,6 +164,14 @@ class _MissionBuilder:
         rates = self.primitive_rates(top.get("rates"))
         durations = self.primitive_durations(top.get("durations"))
         rows = self.rows(self.required(top, "rows", ""), types, variables, rates, durations)
+        used = {r.primitive for r in rows}
+        for key in ("rates", "durations"):  # a typo here would silently change nothing
+            node = top.get(key)
+            if isinstance(node, YMap):
+                for k, _ in node.items:
+                    if str(k.value) not in used:
+                        raise self.err(k, f"{key}.{k.value}", f"no row runs primitive "
+                                       f"{k.value!r} (the table has: {', '.join(sorted(used))})")
         goal = None
         if (g := top.get("goal")) is not None:
             goal = self.contract(g, "goal", types)
@@ -280,6 +288,8 @@ class _MissionBuilder:
             d = self.number(v, f"durations.{k.value}")
             if d < 0:
                 raise self.err(v, f"durations.{k.value}", "a duration cannot be negative")
+            if d > 1e9:  # ~32 years; larger ones overflow expected times (aprim analyze)
+                raise self.err(v, f"durations.{k.value}", "a duration above 1e+09 s")
             out[str(k.value)] = d
         return out
 
@@ -409,6 +419,8 @@ class _MissionBuilder:
             duration = self.number(dn, f"{field}.duration")
             if duration < 0:
                 raise self.err(dn, f"{field}.duration", "a duration cannot be negative")
+            if duration > 1e9:
+                raise self.err(dn, f"{field}.duration", "a duration above 1e+09 s")
         return Row(
             id=rid,
             primitive=primitive,

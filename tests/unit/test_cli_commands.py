@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 import json
+import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 def _aprim(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
-    env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "MUJOCO_GL": "egl"}
+    env = {"PYTHONPATH": str(ROOT), "PATH": os.environ.get("PATH", os.defpath),
+           "MUJOCO_GL": "egl"}
     return subprocess.run([sys.executable, "-m", "aprim", *args], capture_output=True, text=True,
                           cwd=cwd, env=env, timeout=300)
 
@@ -42,6 +47,7 @@ def test_abstract_run_and_replay(tmp_path: Path) -> None:
     assert again.stdout.startswith("replay identical")
 
 
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz's dot is not installed")
 def test_export_dot_and_png(tmp_path: Path) -> None:
     r = _aprim("export", "book_fetch_table1", "--to", "dot", "--highlight", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
