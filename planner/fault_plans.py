@@ -177,7 +177,8 @@ def parse_schedule(text: str, where: Location = Location("--replay-schedule")) -
     for part in text.split(","):
         word = part.strip().lower()
         if word not in _BY_NAME:
-            at = where.shifted(col + len(part) - len(part.lstrip()))
+            skip = col + len(part) - len(part.lstrip())  # an argument's columns count from 1
+            at = Location(where.file, where.line, (where.col or 1) + skip)
             raise SpecError(at, "", "an empty outcome between two commas" if not word else
                             f"unknown outcome {part.strip()!r} (expected ok, fail or giveup)")
         out.append(_BY_NAME[word])

@@ -9,10 +9,13 @@ Header fields: ``mission``, ``mission_file``, ``mission_sha256``, ``seed``, ``fa
 ``backend``, ``aprim_version``, ``verified``, ``unverified``, ``verification``, ``step_limit``.
 Step fields: ``i``, ``row``, ``primitive``, ``param``, ``outcome``, ``exhausted``, ``next``,
 ``before``/``after`` (variable → value), ``spent_before``/``spent_after`` (budgeted row →
-spent), ``monitor`` (check, passed, message), ``wall`` and ``sim_time`` (seconds), ``ticks``,
+spent), ``monitor`` (check, passed, message), ``sim_time`` (seconds), ``ticks``,
 ``message``, ``replan`` (after a Fail), ``seed``, and ``notes`` when the backend measured
 something about the step (the simulator's restore errors). End fields: ``status``, ``reason``,
 ``steps``, ``violation``, ``choices`` (the outcomes the fault plan chose).
+
+No wall-clock time is written (traces of issue 15 on; older ones had a per-step ``wall``, still
+read): the same mission, seed and fault plan give a byte-identical trace, digests included.
 """
 
 from __future__ import annotations
@@ -115,11 +118,14 @@ def step_json(mission: Mission, rec: StepRecord, seed: int) -> dict[str, Any]:
         "spent_after": {str(r): n for r, n in zip(budgeted, rec.spent_after)},
         "monitor": [{"check": c.name, "passed": c.passed, "message": c.message}
                     for c in rec.checks],
-        "wall": rec.wall, "sim_time": rec.sim_time, "ticks": rec.ticks,
+        "sim_time": rec.sim_time, "ticks": rec.ticks,
         "message": rec.message, "replan": _plan_json(rec.replan), "seed": seed,
     }
-    if rec.notes:  # what the backend measured (simulated restore errors, forced outcomes)
-        out["notes"] = dict(rec.notes)
+    # what the backend measured (simulated restore errors, forced outcomes); wall-clock
+    # times (``wall*`` notes) stay out, so the same seed gives a byte-identical trace
+    notes = {k: v for k, v in dict(rec.notes).items() if not str(k).startswith("wall")}
+    if notes:
+        out["notes"] = notes
     return out
 
 
@@ -212,7 +218,7 @@ _STEP_FIELDS: dict[str, tuple[type, ...]] = {
     "i": (int,), "row": (int,), "primitive": (str,), "param": (str, type(None)),
     "outcome": (str,), "exhausted": (bool,), "next": (int, type(None)), "before": (dict,),
     "after": (dict,), "spent_before": (dict,), "spent_after": (dict,), "monitor": (list,),
-    "wall": (int, float), "sim_time": (int, float), "ticks": (int,), "message": (str,),
+    "sim_time": (int, float), "ticks": (int,), "message": (str,),
     "replan": (dict, type(None)), "seed": (int,)}
 _END_FIELDS: dict[str, tuple[type, ...]] = {
     "status": (str,), "reason": (str,), "steps": (int,), "violation": (dict, type(None)),

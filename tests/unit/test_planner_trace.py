@@ -51,7 +51,7 @@ def test_trace_has_header_steps_end(mission_copy, tmp_path: Path) -> None:  # ty
     assert t.header["verified"] is True and t.header["mission_sha256"]
     assert t.end["status"] in ("goal", "giveup")
     first = t.steps[0]
-    for key in ("row", "primitive", "param", "outcome", "before", "after", "monitor", "wall",
+    for key in ("row", "primitive", "param", "outcome", "before", "after", "monitor",
                 "sim_time", "seed"):
         assert key in first
     assert first["before"]["at"] == "start"
