@@ -18,14 +18,23 @@ __all__ = ["add_replay", "add_run"]
 
 def _cmd_replay(args: argparse.Namespace) -> int:
     from planner.replay import replay
+    from planner.trace import read_trace
 
-    result = replay(args.trace)
+    if read_trace(args.trace).header["backend"] == "sim":  # re-run it in MuJoCo
+        from aprim.sim_replay import replay_sim
+
+        result = replay_sim(args.trace)
+    else:
+        result = replay(args.trace)
     print(result.summary_text())
     return result.exit_code()
 
 
 def add_replay(sub: Subparsers) -> None:
-    p = sub.add_parser("replay", help="re-run a recorded trace and report the first divergence")
+    p = sub.add_parser("replay", help="re-run a recorded trace and report the first divergence",
+                       description="Re-run a trace written by 'aprim run' (abstract or MuJoCo: "
+                       "the same mission, world, seed and fault plan) and report the first "
+                       "step that differs.")
     p.add_argument("trace", help="a JSON-lines trace written by a run")
     p.set_defaults(func=_cmd_replay)
 

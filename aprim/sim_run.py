@@ -95,6 +95,7 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
     out.mkdir(parents=True, exist_ok=True)
     plan = sim_faults_to_json(f)
     plan["world"] = sm.world.name
+    plan["world_file"] = str(sm.world.source)  # for aprim replay (aprim.sim_replay)
     if pattern is not None:
         plan["pattern"] = {"outcomes": list(pattern.outcomes), "loop_start": pattern.loop_start}
     header = TraceHeader.for_run(ex.mission, result, fault_plan=plan, backend="sim",

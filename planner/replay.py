@@ -13,15 +13,15 @@ from pathlib import Path
 from typing import Any
 
 from planner.abstract_backend import BackendFactory
-from planner.executor import Executor, RunStatus
+from planner.executor import Executor, RunResult, RunStatus
 from planner.fault_plans import fault_plan_from_json
-from planner.trace import end_json, file_sha256, read_trace, step_json
+from planner.trace import TraceFile, end_json, file_sha256, read_trace, step_json
 from planner.verification import Verification
 from spec.errors import Location, SpecError
 from spec.loader import load_mission
-from spec.model import Mission
+from spec.model import Mission, Outcome
 
-__all__ = ["ReplayResult", "ReplayStatus", "replay"]
+__all__ = ["ReplayResult", "ReplayStatus", "compare_to_trace", "mission_of_trace", "replay"]
 
 _COMPARED = ("row", "primitive", "param", "outcome", "exhausted", "next", "before", "after",
              "spent_before", "spent_after", "monitor", "sim_time")
@@ -54,12 +54,27 @@ class ReplayResult:
         return 0 if self.status is ReplayStatus.IDENTICAL else 1
 
 
+def mission_of_trace(trace: TraceFile) -> Mission:
+    """The mission the trace's header names, checked against its recorded SHA-256."""
+    h = trace.header
+    head = Location(trace.path, 1, 1)
+    digest = file_sha256(h["mission_file"])
+    if digest is None:
+        raise SpecError(head, "header.mission_file",
+                        f"cannot read the mission file {h['mission_file']!r}")
+    if h["mission_sha256"] is not None and digest != h["mission_sha256"]:
+        raise SpecError(head, "header.mission_sha256",
+                        f"{h['mission_file']} changed since the trace was recorded")
+    return load_mission(h["mission_file"])
+
+
 def replay(trace_path: str | Path, *, mission: Mission | None = None,
            backend: BackendFactory | None = None) -> ReplayResult:
     """Re-run the trace at ``trace_path`` on the abstract backend and compare.
 
     Raises :class:`SpecError` for a bad trace (truncated, edited, wrong format), a mission
-    file that changed since, or a backend the replay does not support.
+    file that changed since, or a backend the replay does not support (a MuJoCo trace is
+    replayed by :func:`aprim.sim_replay.replay_sim`, which ``aprim replay`` calls for it).
     """
     trace = read_trace(trace_path)
     h = trace.header
@@ -68,14 +83,7 @@ def replay(trace_path: str | Path, *, mission: Mission | None = None,
         raise SpecError(head, "header.backend",
                         f"replay runs the abstract backend; this trace is from {h['backend']!r}")
     if mission is None:
-        digest = file_sha256(h["mission_file"])
-        if digest is None:
-            raise SpecError(head, "header.mission_file",
-                            f"cannot read the mission file {h['mission_file']!r}")
-        if h["mission_sha256"] is not None and digest != h["mission_sha256"]:
-            raise SpecError(head, "header.mission_sha256",
-                            f"{h['mission_file']} changed since the trace was recorded")
-        mission = load_mission(h["mission_file"])
+        mission = mission_of_trace(trace)
     if mission.name != h["mission"]:
         raise SpecError(head, "header.mission",
                         f"trace is of mission {h['mission']!r}, not {mission.name!r}")
@@ -86,6 +94,12 @@ def replay(trace_path: str | Path, *, mission: Mission | None = None,
     ex = Executor(mission, verification=verification, step_limit=h["step_limit"])
     world = (backend or BackendFactory())(ex.compiled, plan, h["seed"])
     result = ex.run(world, seed=h["seed"], record=True)
+    return compare_to_trace(trace, mission, result, tuple(world.choices))
+
+
+def compare_to_trace(trace: TraceFile, mission: Mission, result: RunResult,
+                     choices: tuple[Outcome, ...] | None) -> ReplayResult:
+    """The first difference between the recorded trace and a re-run (wall times aside)."""
     for k, recorded in enumerate(trace.steps):
         if k >= len(result.records):
             return ReplayResult(ReplayStatus.DIVERGED, len(result.records), result.status, k,
@@ -100,7 +114,7 @@ def replay(trace_path: str | Path, *, mission: Mission | None = None,
         return ReplayResult(ReplayStatus.DIVERGED, len(result.records), result.status, k,
                             "record", "end of run", "another step",
                             Location(trace.path, trace.lines[-1], 1))
-    end = end_json(result, tuple(world.choices))
+    end = end_json(result, choices)
     for name in ("status", "reason", "violation", "choices"):
         if trace.end[name] != end[name]:
             return ReplayResult(ReplayStatus.DIVERGED, len(result.records), result.status,

@@ -100,8 +100,11 @@ def run_world_runs(fn: RunFn, runs: int, seed: int, *, workers: int = 1,
     elif engine != "local":
         raise ValueError(f"unknown engine {engine!r} (expected local or ray)")
     elif workers <= 1:
-        for i, s in jobs:
-            done(fn(i, s))
+        try:
+            for i, s in jobs:
+                done(fn(i, s))
+        except KeyboardInterrupt:
+            raise CampaignInterrupted([out[i] for i in sorted(out)], runs) from None
     else:
         # "spawn", never "fork": a simulated run renders through EGL, and a child forked from
         # a process that already holds an EGL context hangs when it makes its own renderer.

@@ -30,6 +30,7 @@ from sim.faults import (
     CameraFault,
     FaultPlan,
     ObstacleAppears,
+    OdometryBias,
     Occlusion,
     SensorNoise,
     TargetFault,
@@ -42,7 +43,7 @@ from spec.errors import Location, SpecError
 from spec.yaml_source import YNode, parse_yaml, read_yaml_file
 
 __all__ = ["SimFaults", "check_against_world", "load_sim_faults", "parse_sim_faults",
-           "sim_faults_to_json"]
+           "sim_faults_from_json", "sim_faults_to_json"]
 
 KIND = "sim-faults"
 
@@ -179,3 +180,24 @@ def check_against_world(f: SimFaults, world: World) -> None:
     for i, p in enumerate(f.plan.pushes):
         if p.book is not None and p.book not in books:
             raise SpecError(f.loc(f"pushes[{i}].book"), f"pushes[{i}].book", f"no book {p.book!r} in the world")
+
+
+def sim_faults_from_json(data: dict[str, Any], where: Location,
+                         field_name: str = "header.fault_plan") -> SimFaults:
+    """Rebuild the plan :func:`sim_faults_to_json` wrote (a trace header's ``fault_plan``);
+    anything else is a SpecError at ``where``."""
+    try:
+        cams = tuple(CameraFault(c["camera"], float(c["dropout"]),
+                                 tuple(Occlusion(**o) for o in c["occlusions"]))
+                     for c in data["cameras"])
+        t = data["target"]
+        plan = FaultPlan(WheelSlip(**data["slip"]), OdometryBias(**data["bias"]),
+                         SensorNoise(**data["noise"]), cams,
+                         tuple(ObstacleAppears(**o) for o in data["obstacles"]),
+                         None if t is None else TargetFault(**t),
+                         tuple(BookPush(p["at"], p["duration"], tuple(p["force"]), p["book"])
+                               for p in data["pushes"]))
+        forced = tuple(ForcedFailure(float(x["at"]), x["outcome"]) for x in data["forced"])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise SpecError(where, field_name, f"not a simulated fault plan ({exc})") from None
+    return SimFaults(plan, forced, str(data.get("source", "")))
