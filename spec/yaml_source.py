@@ -175,15 +175,39 @@ def parse_yaml(text: str | bytes, file: str) -> YNode:
             loc = Location(file, alias.line, alias.col)
             raise SpecError(loc, "", "YAML aliases (*name) are not allowed") from None
         except RecursionError:
-            raise SpecError(top, "", "nesting too deep") from None
+            raise SpecError(_too_deep_at(text, file), "",
+                            f"nesting deeper than {MAX_DEPTH} levels") from None
         if node is None:
             raise SpecError(top, "", "the file is empty")
         try:
             return _Builder(file, loader).build(node, 0)
         except RecursionError:
-            raise SpecError(top, "", "nesting too deep") from None
+            raise SpecError(_too_deep_at(text, file), "",
+                            f"nesting deeper than {MAX_DEPTH} levels") from None
     finally:
         loader.dispose()
+
+
+def _too_deep_at(text: str, file: str) -> Location:
+    """Where flow brackets (``[``, ``{``) first nest deeper than :data:`MAX_DEPTH` (quoted
+    text skipped); the file's start when the nesting is by indentation."""
+    depth, line, col, quote = 0, 1, 0, ""
+    for ch in text:
+        col += 1
+        if ch == "\n":
+            line, col = line + 1, 0
+        elif quote:
+            if ch == quote:
+                quote = ""
+        elif ch in "'\"":
+            quote = ch
+        elif ch in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                return Location(file, line, col)
+        elif ch in "]}":
+            depth = max(depth - 1, 0)
+    return Location(file, 1, 1)
 
 
 def read_yaml_file(path: str | Path) -> YNode:
