@@ -22,7 +22,8 @@ def _aprim(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 def test_view_writes_snapshots(tmp_path: Path) -> None:
     result = _aprim("view", "office", "--out", str(tmp_path / "snap"), cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    names = sorted(p.name for p in (tmp_path / "snap").iterdir())
+    names = sorted(p.name for p in (tmp_path / "snap").iterdir()
+                   if p.name != ".aprim-output.json")  # the manifest marking aprim's output
     assert names == ["base_camera.png", "hand_camera.png", "overview.png", "topdown.png"]
     overview = cv2.imread(str(tmp_path / "snap" / "overview.png"))
     assert overview is not None and overview.shape[0] >= 480
