@@ -164,3 +164,22 @@ def test_manifest_lists_what_was_written(in_tmp: Path) -> None:
     doc = json.loads((in_tmp / "cert" / MANIFEST).read_text())
     assert sorted(doc["files"]) == sorted(p.name for p in (in_tmp / "cert").iterdir()
                                           if p.name != MANIFEST)
+
+
+@pytest.mark.slow
+def test_sigint_during_a_mujoco_run_leaves_no_run_directory(tmp_path: Path) -> None:
+    import signal
+    import time
+
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    p = subprocess.Popen([sys.executable, "-m", "aprim", "run", "--out", "sx"], cwd=tmp_path,
+                         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 300
+    while not any(tmp_path.glob(".sx.*.partial")) and time.monotonic() < deadline:
+        time.sleep(0.2)  # the run has started writing into its staging directory
+    time.sleep(2.0)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []  # neither a half-written sx nor its staging sibling
