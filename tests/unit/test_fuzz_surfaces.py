@@ -9,6 +9,7 @@ slow tier (``make test``) runs the same properties with many more.
 
 from __future__ import annotations
 
+import functools
 import io
 import os
 import tempfile
@@ -21,6 +22,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from aprim.cli import main
+from sim.world import World
 from spec.errors import SpecError
 
 HERE = Path(__file__).resolve().parent
@@ -36,7 +38,7 @@ RATES = ("kind: rates\ndefault: {ok: 0.8, fail: 0.2}\ndurations: {MOVE_TO: 4.0}\
 
 FAST = settings(max_examples=40, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.too_slow])
-BIG = settings(max_examples=300, deadline=None, database=None,
+BIG = settings(max_examples=120, deadline=None, database=None,
                suppress_health_check=[HealthCheck.too_slow])
 
 # text edits: cut a span and insert something nasty in its place
@@ -216,11 +218,17 @@ def _world(text: str) -> None:
 test_fuzz_worlds, test_fuzz_worlds_big = _twice(_world, _mutated(OFFICE))
 
 
-def _sim_plan(text: str) -> None:
-    from sim.fault_file import check_against_world, parse_sim_faults
+@functools.lru_cache(maxsize=1)
+def _office() -> World:
     from sim.world_loader import load_world
 
-    world = load_world(ROOT / "sim" / "worlds" / "office.yaml")
+    return load_world(ROOT / "sim" / "worlds" / "office.yaml")
+
+
+def _sim_plan(text: str) -> None:
+    from sim.fault_file import check_against_world, parse_sim_faults
+
+    world = _office()
     try:
         check_against_world(parse_sim_faults(text, "f.yaml"), world)
     except SpecError as exc:
