@@ -173,6 +173,14 @@ def check_against_world(f: SimFaults, world: World) -> None:
             raise SpecError(f.loc(f"obstacles[{i}].name"), f"obstacles[{i}].name",
                             f"world {world.name!r} has no hidden obstacle {o.name!r} "
                             f"(it has: {', '.join(sorted(hidden)) or 'none'})")
+    r = world.room
+    for i, o in enumerate(f.plan.obstacles):
+        x = o.x if o.x is not None else r.xmin
+        y = o.y if o.y is not None else r.ymin
+        if not (r.xmin <= x <= r.xmax and r.ymin <= y <= r.ymax):
+            raise SpecError(f.loc(f"obstacles[{i}].name"), f"obstacles[{i}]",
+                            f"({x:g}, {y:g}) is outside the room ({r.xmin:g}..{r.xmax:g} x "
+                            f"{r.ymin:g}..{r.ymax:g})")
     books = {b.id for b in world.catalogue}
     t = f.plan.target
     if t is not None and t.swap_with is not None and t.swap_with not in books:

@@ -23,8 +23,8 @@ def resolve_place(world_map: WorldMap, text: str, field: str) -> Pose2D:
     if text in names:
         return names[text]
     parts = text.split(",")
-    try:
-        values = [float(p) for p in parts]
+    try:  # ASCII only: float() would also read fullwidth or Arabic-Indic digits
+        values = [float(p) for p in parts] if text.isascii() else []
     except ValueError:
         values = []
     if len(values) in (2, 3) and all(math.isfinite(v) for v in values):

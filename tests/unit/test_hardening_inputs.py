@@ -170,3 +170,18 @@ def test_campaign_file_arguments_are_checked_before_the_runs(in_tmp: Path,
     assert err.startswith("<arguments>: --junit: d is a directory")
     assert capsys.readouterr().out == ""  # no campaign ran
     _bad(["campaign", str(TINY), "--runs", "5", "--workers", "200"], capsys, located=False)
+
+
+def test_sim_fault_obstacle_outside_the_room_and_fullwidth_places(
+        in_tmp: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from aprim.sim_run import prepare_sim_run
+
+    plan = _faults(in_tmp, "obstacles:\n  - {name: cart, at: 1.0, x: 60.0, y: 2.0}\n")
+    with pytest.raises(SpecError, match=r"plan.yaml:3:12: obstacles\[0\]: \(60, 2\) is outside"):
+        prepare_sim_run(None, world=None, seed=0, faults=str(plan), replay=None,
+                        unverified=False, step_limit=None, out=in_tmp / "out")
+    plan = _faults(in_tmp, "obstacles:\n  - {name: cart, at: 1.0, x: 6.0, y: 2.0}\n")
+    prepare_sim_run(None, world=None, seed=0, faults=str(plan), replay=None,  # the control
+                    unverified=False, step_limit=None, out=in_tmp / "out")
+    err = _bad(["plan-path", "--to", "１,２", "--out", "m.png"], capsys, located=False)
+    assert "unknown place" in err
