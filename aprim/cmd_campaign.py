@@ -96,10 +96,13 @@ def _campaign_sim(args: argparse.Namespace) -> int:
         r = replay_run(mission, world, args.seed, args.run_index, args.keep_faults, v,
                        args.step_limit)
         print(f"run {r.index} (seed {r.seed}, world {r.world}): {r.status}: {r.reason}")
-        print(f"faults kept: {[r.faults[k] for k in (r.kept or range(len(r.faults)))]}")
+        kept = r.kept if r.kept is not None else range(len(r.faults))  # () is "none"
+        print(f"faults kept: {[r.faults[k] for k in kept]}")
         return 0 if r.clean else 1
     hint = (f"aprim campaign {mission.source} --backend sim --seed {args.seed}"
-            + (f" --world {args.world}" if args.world else ""))
+            + (f" --world {args.world}" if args.world else "")
+            + (f" --step-limit {args.step_limit}" if args.step_limit else "")
+            + (" --unverified" if args.unverified else ""))
     result = run_sim_campaign(mission, world, args.runs, args.seed, verification=v,
                               workers=args.workers, engine=args.engine,
                               step_limit=args.step_limit, progress=progress_bar(args.runs),
