@@ -276,6 +276,10 @@ def staged_file(target: OutputFile) -> Iterator[Path]:
     try:
         yield tmp
         os.chmod(tmp, 0o666 & ~current_umask())
-        os.replace(tmp, target.path)
+        try:
+            os.replace(tmp, target.path)
+        except OSError as exc:  # name the user's file, never the temporary one
+            raise SpecError(_ARGS, target.flag, f"{target.given}: cannot write: "
+                            f"{exc.strerror or exc}") from None
     finally:
         tmp.unlink(missing_ok=True)

@@ -183,3 +183,17 @@ def test_sigint_during_a_mujoco_run_leaves_no_run_directory(tmp_path: Path) -> N
     assert p.returncode == 130, err
     assert "Traceback" not in err
     assert list(tmp_path.iterdir()) == []  # neither a half-written sx nor its staging sibling
+
+
+def test_a_file_output_that_turns_into_a_directory_names_the_users_path(tmp_path: Path) -> None:
+    from aprim.output_dir import claim_output_file, staged_file
+
+    target = claim_output_file(tmp_path / "junit.xml", flag="--junit")
+    (tmp_path / "junit.xml").mkdir()  # appears while the campaign runs
+    (tmp_path / "junit.xml" / "keep").write_text("x")
+    with pytest.raises(SpecError) as exc, staged_file(target) as tmp:
+        tmp.write_text("<xml/>")
+    line = exc.value.one_line()
+    assert line.startswith(f"<arguments>: --junit: {tmp_path / 'junit.xml'}: cannot write")
+    assert ".junit.xml." not in line  # not the temporary file's name
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["junit.xml"]
