@@ -118,6 +118,7 @@ class CampaignResult:
     requested: int = 0      # runs asked for (``runs`` counts those that finished)
     lost: int = 0           # runs whose worker died twice: never counted, exit code 1
     partial: bool = False   # interrupted (Ctrl-C): the counts are of the runs that finished
+    rerun: int = 0          # runs re-run (and counted once) because their worker died
 
     # ------------------------------------------------------------ derived
 
@@ -173,6 +174,7 @@ class CampaignResult:
             "failures": [f.to_json() for f in self.failures],
             "seconds": self.seconds, "runs_per_second": self.runs_per_second,
             "requested": self.requested or self.runs, "lost": self.lost, "partial": self.partial,
+            "rerun": self.rerun,
         }
 
     def to_json(self) -> str:
@@ -230,6 +232,9 @@ class CampaignResult:
         if self.partial:
             lines.insert(0, f"PARTIAL (interrupted): {self.runs} of {self.requested} runs "
                          "finished; the figures below are of those runs only")
+        if self.rerun:
+            lines.append(f"a worker process died: {self.rerun} runs were run again in a new "
+                         "one (each counted once)")
         if self.lost:
             lines.append(f"LOST {self.lost} of {self.requested} runs: their worker process "
                          "died twice; they are not counted above")
@@ -289,6 +294,7 @@ def run_campaign(mission: Mission, runs: int, seed: int = 0, workers: int = 1,
                           total_steps=merged.total_steps, longest=merged.longest,
                           failures=tuple(failures), seconds=seconds, requested=runs,
                           lost=0 if done.interrupted else lost, partial=done.interrupted,
+                          rerun=done.rerun,
                           **common)  # type: ignore[arg-type]
 
 

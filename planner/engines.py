@@ -55,6 +55,7 @@ class ChunkRun:
     chunks: list[ChunkResult]
     lost: tuple[tuple[int, int], ...] = ()   # chunk ranges whose worker died twice / never ran
     interrupted: bool = False                # Ctrl-C: a partial campaign
+    rerun: int = 0                           # runs re-run because their worker died
 
 
 def run_chunks(spec: CampaignSpec, chunks: list[tuple[int, int]], *, workers: int = 1,
@@ -115,7 +116,8 @@ def _run_processes(spec: CampaignSpec, chunks: list[tuple[int, int]], workers: i
                     on_done=finished)
     results = [r for k in sorted(out.results) for r in out.results[k]]
     lost = tuple(c for k in out.lost for c in tasks[k])
-    return ChunkRun(results, lost, out.interrupted)
+    rerun = sum(b - a for k in out.rerun for a, b in tasks[k])
+    return ChunkRun(results, lost, out.interrupted, rerun)
 
 
 def _run_ray(spec: CampaignSpec, chunks: list[tuple[int, int]], workers: int,

@@ -37,6 +37,7 @@ class PoolOutcome(Generic[T]):
     results: dict[int, T]
     lost: tuple[int, ...]      # tasks whose worker died twice (or that never ran: interrupted)
     interrupted: bool          # Ctrl-C: the results are a part of the work
+    rerun: tuple[int, ...] = ()  # tasks run again because a worker died under them
 
 
 def _ignore_sigint() -> None:
@@ -103,10 +104,13 @@ def run_tasks(call: Callable[[A], T], args: Sequence[A], *, workers: int,
     """
     results: dict[int, T] = {}
     todo = list(range(len(args)))
-    for _attempt in range(retries + 1):
+    rerun: list[int] = []
+    for attempt in range(retries + 1):
         if not todo:
             break
+        if attempt:
+            rerun += todo
         todo, interrupted = _round(call, args, todo, workers, context, results, on_done)
         if interrupted:
-            return PoolOutcome(results, tuple(todo), True)
-    return PoolOutcome(results, tuple(todo), False)
+            return PoolOutcome(results, tuple(todo), True, tuple(rerun))
+    return PoolOutcome(results, tuple(todo), False, tuple(rerun))

@@ -41,7 +41,7 @@ def _die_once(arg: tuple[str, int]) -> int:
 def test_a_task_that_kills_its_worker_is_lost_the_others_kept() -> None:
     out = run_tasks(_square_or_die, [1, 2, -1, 4, 5], workers=2, context=CTX)
     assert not out.interrupted
-    assert out.lost == (2,)
+    assert out.lost == (2,) and 2 in out.rerun
     assert {k: v for k, v in out.results.items()} == {0: 1, 1: 4, 3: 16, 4: 25}
 
 
@@ -50,6 +50,7 @@ def test_a_worker_that_died_once_has_its_task_rerun(tmp_path: Path) -> None:
     out = run_tasks(_die_once, [(marker, x) for x in range(6)], workers=2, context=CTX)
     assert Path(marker).exists()  # the worker really died
     assert out.lost == () and out.results == {x: x * x for x in range(6)}
+    assert 3 in out.rerun
 
 
 def test_lost_runs_make_the_campaign_exit_1_with_its_summary() -> None:
@@ -110,3 +111,4 @@ def test_killing_a_worker_reruns_its_runs_and_counts_all() -> None:
     assert p.returncode == 0, err
     assert "Traceback" not in err
     assert "3000 runs" in out and "LOST" not in out
+    assert "a worker process died: " in out  # it says so
