@@ -66,6 +66,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 
 def _campaign_sim(args: argparse.Namespace) -> int:
     from aprim.sim_campaign import replay_run, run_sim_campaign
+    from backends.binding import load_binding
+    from backends.bound import bind, find_binding
     from planner.verification import verify
     from sim.world_loader import load_world, resolve_world_path
     from spec.bundled import resolve_mission_path
@@ -77,14 +79,16 @@ def _campaign_sim(args: argparse.Namespace) -> int:
             raise SpecError(Location("<arguments>"), flag, "not with --backend sim (its faults "
                             "are drawn from the seed, see docs/mission.md)")
     mission = load_mission(resolve_mission_path(args.mission))
-    world = load_world(resolve_world_path(args.world or "office"))
+    binding = load_binding(find_binding(mission, args.binding))
+    world = load_world(resolve_world_path(args.world or binding.world or "office"))
+    bind(mission, world, binding)  # every binding error now, located, before any run
     v = verify(mission, unverified=args.unverified)
     if not v.allowed:
         print(f"campaign refused: {v.reason}")
         return v.exit_code
     if args.run_index is not None:
         r = replay_run(mission, world, args.seed, args.run_index, args.keep_faults, v,
-                       args.step_limit)
+                       args.step_limit, binding)
         print(f"run {r.index} (seed {r.seed}, world {r.world}): {r.status}: {r.reason}")
         print(f"faults kept: {[r.faults[k] for k in (r.kept or range(len(r.faults)))]}")
         return 0 if r.clean else 1
@@ -93,7 +97,7 @@ def _campaign_sim(args: argparse.Namespace) -> int:
     result = run_sim_campaign(mission, world, args.runs, args.seed, verification=v,
                               workers=args.workers, engine=args.engine,
                               step_limit=args.step_limit, progress=progress_bar(args.runs),
-                              replay_hint=hint)
+                              replay_hint=hint, binding=binding)
     if args.rates_out:
         text = result.rates.rates_yaml(mission.name, f"measured by: {hint} --runs {args.runs}")
         write_atomic_bytes(Path(args.rates_out), text.encode())
@@ -120,7 +124,10 @@ def add_campaign(sub: Subparsers) -> None:
     p.add_argument("--backend", choices=("abstract", "sim"), default="abstract",
                    help="abstract (default): contract-faithful primitives; sim: MuJoCo runs "
                    "with random worlds and faults drawn from the seed")
-    p.add_argument("--world", metavar="WORLD", help="sim: base world (default: office)")
+    p.add_argument("--world", metavar="WORLD",
+                   help="sim: base world (default: the binding's world, else office)")
+    p.add_argument("--binding", metavar="FILE",
+                   help="sim: the binding (default: MISSION.binding.yaml beside the mission)")
     p.add_argument("--run-index", type=int_at_least(0, "not negative"), metavar="I",
                    help="sim: run only campaign run I (with --seed: the campaign's seed)")
     p.add_argument("--keep-faults", type=keep_list, metavar="I,J",

@@ -65,7 +65,8 @@ def _run_sim(args: argparse.Namespace) -> int:
 
     job = prepare_sim_run(args.mission, world=args.world, seed=args.seed, faults=args.faults,
                           replay=args.replay, unverified=args.unverified,
-                          step_limit=args.step_limit, out=Path(args.out))
+                          step_limit=args.step_limit, out=Path(args.out),
+                          binding=args.binding)
     return sim_run_main(job, stream=sys.stderr, stdout=sys.stdout)
 
 
@@ -89,6 +90,9 @@ def add_run(sub: Subparsers) -> None:
     p.add_argument("--replay", metavar="CEX",
                    help="sim: force the outcome pattern of a counterexample file written by "
                    "'aprim check --out' (use with --unverified for a refuted mission)")
+    p.add_argument("--binding", metavar="FILE",
+                   help="sim: the binding (primitive implementations, world predicates; "
+                   "docs/spec-format.md) — default: MISSION.binding.yaml beside the mission")
     p.add_argument("--unverified", action="store_true")
     p.add_argument("--step-limit", type=positive_int, metavar="N")
     p.add_argument("--out", metavar="DIR", default="runs/latest")

@@ -1,5 +1,5 @@
 """Composition of ``aprim campaign --backend sim``: the planner's campaign machinery
-(:mod:`planner.world_campaign`) running :func:`aprim.sim_run.run_in_sim` on the random worlds
+(:mod:`planner.world_campaign`) running :func:`backends.mujoco_run.run_in_sim` on the random worlds
 and faults of :mod:`sim.campaign_faults`. Wiring only; see docs/mission.md."""
 
 from __future__ import annotations
@@ -7,6 +7,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+from backends.binding import Binding
 from planner.calibration import estimate_rates, predicted_goal_rate
 from planner.executor import Executor
 from planner.verification import Verification
@@ -35,17 +36,18 @@ class SimCampaignRun:
     verification: Verification
     step_limit: int
     ranges: CampaignFaultRanges = CampaignFaultRanges()
+    binding: Binding | None = None    # None: the binding beside the mission file
 
     def __call__(self, index: int, seed: int, keep: tuple[int, ...] | None = None) -> WorldRun:
-        from aprim.sim_run import run_in_sim
+        from backends.mujoco_run import run_in_sim
 
         world, items = draw_run(self.world, seed, self.ranges)
         used = items if keep is None else tuple(items[k] for k in keep)
         ex = Executor(self.mission, verification=self.verification, step_limit=self.step_limit)
         t0 = time.perf_counter()
         try:
-            run = run_in_sim(self.mission, world, seed=seed, faults=faults_of(used), executor=ex,
-                             record_every=None)
+            run = run_in_sim(self.mission, world, binding=self.binding, seed=seed,
+                             faults=faults_of(used), executor=ex, record_every=None)
         except Exception as exc:  # a crash of the simulation is a failed run, not a campaign
             return WorldRun(index, seed, "error", f"{type(exc).__name__}: {exc}", False, False,
                             0, 0.0, time.perf_counter() - t0,
@@ -66,10 +68,12 @@ def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
                      step_limit: int | None = None, shrink: bool = True,
                      progress: Progress | None = None,
                      ranges: CampaignFaultRanges | None = None,
-                     replay_hint: str = "") -> WorldCampaignResult:
+                     replay_hint: str = "", binding: Binding | None = None
+                     ) -> WorldCampaignResult:
     """Run ``runs`` simulated missions with random worlds and faults and summarise them."""
     limit = step_limit or Executor(mission, verification=verification).step_limit
-    fn = SimCampaignRun(mission, world, verification, limit, ranges or CampaignFaultRanges())
+    fn = SimCampaignRun(mission, world, verification, limit, ranges or CampaignFaultRanges(),
+                        binding)
     t0 = time.perf_counter()
     results = run_world_runs(fn, runs, seed, workers=workers, engine=engine, progress=progress)
     seconds = time.perf_counter() - t0
@@ -89,10 +93,10 @@ def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
 
 def replay_run(mission: Mission, world: World, seed: int, index: int,
                keep: tuple[int, ...] | None, verification: Verification,
-               step_limit: int | None = None) -> WorldRun:
+               step_limit: int | None = None, binding: Binding | None = None) -> WorldRun:
     """Campaign run ``index`` of campaign ``seed`` again (optionally with only ``keep``)."""
     from planner.campaign_runs import run_seeds
 
     limit = step_limit or Executor(mission, verification=verification).step_limit
-    fn = SimCampaignRun(mission, world, verification, limit)
+    fn = SimCampaignRun(mission, world, verification, limit, binding=binding)
     return fn(index, run_seeds(seed, index, index + 1)[0], keep)

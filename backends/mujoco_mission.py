@@ -1,29 +1,22 @@
-"""The book mission's primitives on the simulated robot, and the world abstracted for the monitor.
+"""A bound mission on the simulated robot: the binding's primitives, and the world abstracted
+through the binding's predicates for the monitor.
 
 :class:`SimMission` builds one run: the :class:`~sim.mujoco_robot.MujocoRobot` in a world (with
 its fault plan), the map the robot is given (:func:`~sim.known_map.known_map`) and its RGVG,
-the target's catalogue entry (template image and spine size), and the primitives of the book
-mission, all on the Robot interface (through :class:`~sim.run_recording.RecordingRobot`):
-
-- ``MOVE_TO`` — one :class:`~primitives.navigation.move_to.MoveTo` shared by every MOVE_TO row
-  (START, TARGET_POS, GOAL), so obstacles it saw are in the map of the next plan;
-- ``SEARCH`` / ``APPROACH`` — one :class:`~primitives.perception.search.Search` and
-  :class:`~primitives.perception.approach.Approach` per shelf, the shelf chosen from the call's
-  knowledge exactly as MOVE_TO chooses ``TARGET_POS`` (``shelves_left``); APPROACH starts from
-  that shelf's last SEARCH estimate;
-- ``PICK_OUT`` / ``RELEASE`` — :class:`~primitives.manipulation.pick_out.PickOut` from the
-  pose APPROACH left the hand in (:func:`~primitives.manipulation.pick_out.estimate_ahead`
-  with APPROACH's standoff), :class:`~primitives.manipulation.release.Release` of what it holds.
+and one implementation per primitive (and param) from a :class:`~backends.binding.Binding`:
+a built-in of :mod:`backends.builtin_primitives` or a user's plug-in class
+(:mod:`backends.plugins`), every one on the Robot interface (through
+:class:`~sim.run_recording.RecordingRobot`). Nothing here knows a mission: which primitive
+is which, and which variable is read how, is the binding's.
 
 Each is wrapped in :class:`~sim.injection.Injected` (forced outcomes from the fault plan) and
 measured: the true base pose, arm and finger joints at its start and end, so every Fail's
 restore error is on record (:class:`StepMeasure`). ``primitives`` is a plain dict: the
-planner's ``Registry`` is made by the caller (``sim`` never imports the planner).
+planner's ``Registry`` is made by the caller.
 
-:meth:`SimMission.abstract` is the monitor's view: ``at``, ``holding`` and ``near`` from
-:func:`~sim.ground_truth.ground_truth` (tolerances in :class:`~sim.ground_truth.Tolerances`:
-``at`` within 15 cm and 0.35 rad of a place — for a shelf, anywhere along its frontage —
-else ``elsewhere``).
+:meth:`SimMission.abstract` is the monitor's view: every physical variable through its
+binding predicate (:mod:`backends.world_predicates`), from ground truth; :meth:`SimMission.done`
+is the binding's ``done`` evidence.
 """
 
 from __future__ import annotations
@@ -34,21 +27,17 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from backends.bound import BoundMission
+from backends.builtin_primitives import BUILTINS, Kit
+from backends.plugins import Resolved
 from primitives.base import ActionPrimitive, Call, PrimitiveResult
-from primitives.manipulation.motion_player import BookEstimate
-from primitives.manipulation.pick_out import PickOut, estimate_ahead
-from primitives.manipulation.release import Release
-from primitives.navigation.move_params import MoveReport, footprint_radius
-from primitives.navigation.move_targets import MoveTargets
+from primitives.navigation.move_params import MoveReport
 from primitives.navigation.move_to import MoveTo
-from primitives.navigation.rgvg import build_rgvg
-from primitives.perception.approach import Approach, ApproachConfig
-from primitives.perception.search import Search, SearchConfig
-from primitives.world_map import Shelf
+from primitives.perception.search import Search
 from sim.faults import FaultPlan
-from sim.ground_truth import Tolerances, ground_truth
+from sim.ground_truth import ground_truth
 from sim.injection import ForcedFailure, ForcedPattern, Injected, Injector
-from sim.known_map import known_map, target_entry
+from sim.known_map import known_map
 from sim.mujoco_robot import MujocoRobot
 from sim.robot_model import ARM_JOINTS, HAND_JOINTS
 from sim.run_recording import RecordingRobot
@@ -126,12 +115,17 @@ class _Snapshot:
 class _Measured:
     """A primitive as the executor calls it: forced outcomes inside, measurements around."""
 
-    def __init__(self, owner: SimMission, inner: ActionPrimitive) -> None:
+    def __init__(self, owner: SimMission, inner: ActionPrimitive,
+                 knowledge: tuple[str, ...] | None = None) -> None:
         self._owner = owner
         self.inner = inner
+        self._knowledge = knowledge
 
     def run(self, call: Call) -> PrimitiveResult:
         o = self._owner
+        if self._knowledge is not None:  # the binding says what this primitive is handed
+            call = Call(call.row, call.primitive, call.param,
+                        {k: v for k, v in call.knowledge.items() if k in self._knowledge})
         before, t0, w0 = _Snapshot(o.robot), o.robot.time, time.perf_counter()
         label = f"{call.primitive}({call.param})" if call.param else call.primitive
         o.say(f"[{t0:7.1f} s] row {call.row:2d} {label} ...")
@@ -149,80 +143,65 @@ class _Measured:
 
 
 class SimMission:
-    """One simulated run of the book mission (see the module docstring)."""
+    """One simulated run of a bound mission (see the module docstring)."""
 
-    def __init__(self, world: World, *, seed: int = 0, faults: FaultPlan | None = None,
+    def __init__(self, world: World, bound: BoundMission, *, seed: int = 0,
+                 faults: FaultPlan | None = None,
                  forced: tuple[ForcedFailure, ...] = (), pattern: ForcedPattern | None = None,
                  record_every: float | None = 0.4, video_size: tuple[int, int] = (400, 300),
                  keep_views: bool = True, progress: Progress | None = None,
-                 tolerances: Tolerances | None = None,
                  restore_tolerance: RestoreTolerance | None = None) -> None:
         self.world = world
+        self.bound = bound
         self.robot = MujocoRobot(world, seed=seed, faults=faults)
         self.io = RecordingRobot(self.robot, record_every, video_size)
-        self.tolerances = tolerances or Tolerances()
         self.restore_tolerance = restore_tolerance or RestoreTolerance()
         self.progress = progress
         self.world_map = known_map(world)
-        self.entry = target_entry(world)
-        self.targets = MoveTargets.from_map(self.world_map)
-        rgvg = build_rgvg(self.world_map, robot_radius=footprint_radius(self.robot.description))
-        self.move = MoveTo(self.io, rgvg, self.targets)
+        self.kit = Kit(self.io, self.world_map, world, keep_views)
+        self.move = self.kit.move
         self.injector = Injector(lambda: self.robot.time, forced, pattern)
         self.measures: list[StepMeasure] = []
         self.move_reports: list[tuple[int, MoveReport]] = []
         self.looks: list[SearchLook] = []
-        self._search_cfg = SearchConfig(keep_views=keep_views)
-        self._approach_cfg = ApproachConfig()
-        self._searches: dict[str, Search] = {}
-        self._approaches: dict[str, Approach] = {}
-        spine = (self.entry.thickness, self.entry.height)
-        self._spine = spine
-        self.pick = PickOut(self.io, self._book_ahead)
-        self.release = Release(self.io, lambda: self.pick.held,
-                               monitor=self.pick.grasp_monitor)
-        stop = self._stop
-        inj = self.injector
-        self.primitives: dict[str, _Measured] = {
-            "MOVE_TO": _Measured(self, Injected(lambda c: self.move, inj, stop=stop)),
-            "SEARCH": _Measured(self, Injected(self._search_for, inj, {"located": False},
-                                               stop=stop)),
-            "APPROACH": _Measured(self, Injected(self._approach_for, inj, stop=stop)),
-            "PICK_OUT": _Measured(self, Injected(lambda c: self.pick, inj, stop=stop)),
-            "RELEASE": _Measured(self, Injected(lambda c: self.release, inj, stop=stop)),
-        }
+        self.primitives: dict[str, _Measured] = {}
+        for name, by_param in bound.implementations().items():
+            makers = {param: self._maker(r) for param, r in by_param.items()}
+            fail_knowledge: dict[str, Value] = {}
+            for r in by_param.values():
+                if r.builtin is not None:
+                    fail_knowledge.update(BUILTINS[r.builtin].fail_knowledge)
+            self.primitives[name] = _Measured(self, Injected(
+                _chooser(name, makers), self.injector, fail_knowledge, stop=self._stop),
+                bound.binding.knowledge_for(name))
+
+    def _maker(self, r: Resolved) -> Callable[[Call], ActionPrimitive]:
+        if r.builtin is not None:
+            return BUILTINS[r.builtin].make(self.kit)
+        cls = r.plugin
+        assert cls is not None
+        made: list[ActionPrimitive] = []
+
+        def one(call: Call) -> ActionPrimitive:
+            if not made:  # one instance per run, built on first use: (robot, world map)
+                made.append(cls(self.io, self.world_map))  # type: ignore[call-arg]
+            return made[0]
+        return one
 
     # ------------------------------------------------------------ the backend's side
     def abstract(self) -> dict[str, Value]:
-        """The mission's physical variables, from ground truth.
+        """The mission's physical variables, each read by its binding predicate."""
+        return {name: read(self.robot) for name, read in self.bound.readers}
 
-        ``at == shelf`` also covers the shelf's frontage: APPROACH slides the base along the
-        shelf to put the shoulder on the spine's normal (up to half the shelf's width from
-        the stand pose for a book at the end of a row), and its contract keeps ``at``.
-        """
-        gt = ground_truth(self.robot, self.tolerances)
-        at = gt["at"]
-        if at == "elsewhere" and self._in_front_of_a_shelf():
-            at = "shelf"
-        return {"at": at, "holding": gt["holding"], "near": gt["near"]}
-
-    def _in_front_of_a_shelf(self) -> bool:
-        tol = self.tolerances
-        p = self.robot.true_pose()
-        for s in self.world_map.shelves:
-            st = s.stand
-            c, sn = math.cos(st.yaw), math.sin(st.yaw)
-            dx, dy = p.x - st.x, p.y - st.y
-            ahead, left = c * dx + sn * dy, -sn * dx + c * dy
-            half = s.region_half[1]
-            if (abs(ahead) <= tol.at_position and abs(left) <= half
-                    and abs(_wrap(p.yaw - st.yaw)) <= tol.at_yaw):
-                return True
-        return False
+    def done(self) -> bool | None:
+        """The binding's ``done`` evidence (None when the binding gives none)."""
+        if not self.bound.done:
+            return None
+        return all(bool(read(self.robot)) for read in self.bound.done)
 
     def truth(self) -> dict[str, Value]:
         """Everything :func:`~sim.ground_truth.ground_truth` knows (``on_desk`` and more)."""
-        return ground_truth(self.robot, self.tolerances)
+        return ground_truth(self.robot)
 
     def sim_time(self) -> float:
         return float(self.robot.time)
@@ -238,34 +217,6 @@ class SimMission:
     def close(self) -> None:
         self.io.close()
         self.robot.close()
-
-    # ------------------------------------------------------------ primitives per shelf
-    def shelf_for(self, call: Call) -> Shelf:
-        return self.world_map.shelves[self.targets.shelf_index(call.knowledge)]
-
-    def _search_for(self, call: Call) -> Search:
-        shelf = self.shelf_for(call)
-        s = self._searches.get(shelf.name)
-        if s is None:
-            s = self._searches[shelf.name] = Search(self.io, shelf, self.entry.image, self._spine,
-                                                    self._search_cfg)
-        return s
-
-    def _approach_for(self, call: Call) -> Approach:
-        shelf = self.shelf_for(call)
-        a = self._approaches.get(shelf.name)
-        if a is None:
-            search = self._search_for(call)
-            a = self._approaches[shelf.name] = Approach(
-                self.io, shelf, self.entry.image, self._spine, lambda: search.estimate,
-                self._approach_cfg)
-        return a
-
-    def _book_ahead(self) -> BookEstimate:
-        """PICK_OUT's book: straight ahead of the hand at APPROACH's standoff."""
-        return estimate_ahead(self.io.description, self.io.arm_state().positions,
-                              self.entry.thickness, self.entry.height,
-                              standoff=self._approach_cfg.standoff_m)
 
     def _stop(self) -> None:
         self.robot.set_base_twist(0.0, 0.0, 0.0)
@@ -303,3 +254,13 @@ def _best_look(step: int, s: Search) -> SearchLook:
     d = dets[k]
     image = s.views[k] if k < len(s.views) else None
     return SearchLook(step, s.shelf.name, d.found, float(d.score), d.box, image)
+
+
+def _chooser(name: str, makers: dict[str | None, Callable[[Call], ActionPrimitive]]
+             ) -> Callable[[Call], ActionPrimitive]:
+    def choose(call: Call) -> ActionPrimitive:
+        make = makers.get(call.param) or makers.get(None)
+        if make is None:  # check_binding makes this unreachable for a checked binding
+            raise ValueError(f"no implementation of {name}({call.param}) in the binding")
+        return make(call)
+    return choose

@@ -14,7 +14,8 @@ independent look, done on the finished :class:`~planner.executor.RunResult` with
    A run that ends STUCK may end with a step the table has no successor for, when the model
    allows that outcome there (the stuck state of an unverified mission is the model's own);
 4. a run that claims GOAL has its goal condition true *and* the backend's own evidence that the
-   task was done (``delivered``: for the book mission, the book resting on the goal desk).
+   task was done (``delivered``: the binding's ``done`` predicates, e.g. the book resting on
+   the goal desk).
 
 The answer is a :class:`Conformance`: ``ok`` and, when not, the first problem found.
 """
@@ -45,11 +46,12 @@ class Conformance:
 
 
 def check_conformance(mission: Mission, result: RunResult, *,
-                      delivered: bool | None = None) -> Conformance:
+                      delivered: bool | None = None, done_text: str = "") -> Conformance:
     """Check ``result`` (recorded with ``record=True``) against ``mission``'s semantics.
 
     ``delivered`` is the backend's ground truth that the task was done; with a GOAL result it
-    must be True (None: nothing to add).
+    must be True (None: nothing to add). ``done_text`` says what that evidence is (the
+    binding's ``done`` predicates), for the message.
     """
     sem = Semantics(mission)
     records = result.records
@@ -99,6 +101,6 @@ def check_conformance(mission: Mission, result: RunResult, *,
         if goal is not None and prev is not None and not sem.holds(goal.expr, prev.values):
             return bad(None, f"GOAL claimed but the goal '{goal}' is false at the end")
         if delivered is False:
-            return bad(None, "GOAL claimed but the task was not done in the world "
-                             "(the book is not on the goal desk)")
+            what = f" ({done_text} is false)" if done_text else ""
+            return bad(None, f"GOAL claimed but the task was not done in the world{what}")
     return Conformance(True, n)

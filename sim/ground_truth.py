@@ -40,7 +40,7 @@ from sim.world import (
     shelf_stand,
 )
 
-__all__ = ["Tolerances", "ground_truth"]
+__all__ = ["BookState", "Tolerances", "book_state", "ground_truth", "hand_touches_a_book"]
 
 Value = bool | int | str
 
@@ -149,3 +149,56 @@ def ground_truth(robot: MujocoRobot, tol: Tolerances = Tolerances()) -> dict[str
     out.update(near=near, fingers_on_target=fingers, holding=holding,
                on_desk=resting_on_desk and fingers == 0, target_on_shelf=shelf)
     return out
+
+
+@dataclass(frozen=True, slots=True)
+class BookState:
+    """Where one book is, as the world predicates read it (issue 13): the same tests as
+    :func:`ground_truth` applies to the target, for any book of the world."""
+
+    near: bool
+    fingers: int
+    holding: bool
+    on_desk: bool
+    on_shelf: str
+    board: int | None      # the shelf board (0 = lowest) it stands on, None when on no shelf
+
+
+def book_state(robot: MujocoRobot, book_id: str, tol: Tolerances = Tolerances()) -> BookState:
+    """:class:`BookState` of ``book_id``; KeyError when the world has no such book."""
+    world, m, d = robot.world, robot.model, robot.data
+    body = robot.book_body(book_id)
+    b = world.book(book_id)
+    centre = np.array(d.xpos[body], dtype=float)
+    rot = np.array(d.xmat[body], dtype=float).reshape(3, 3)
+    half = np.array([b.depth / 2, b.thickness / 2, b.height / 2])
+    lowest = float(centre[2] - np.abs(rot[2]) @ half)
+    spine = centre + rot[:, 0] * b.depth / 2
+    pregrasp = spine + rot[:, 0] * tol.pregrasp_standoff
+    tool = np.array(d.site_xpos[m.site("tool").id], dtype=float)
+    near = float(np.linalg.norm(tool - pregrasp)) <= tol.near_distance
+    fingers = _fingers_touching(robot, int(m.geom(f"book_{book_id}").id))
+    desk = world.desk
+    lx, ly = _local(desk.x, desk.y, desk.yaw, float(centre[0]), float(centre[1]))
+    over_desk = abs(lx) <= desk.depth / 2 and abs(ly) <= desk.width / 2
+    resting_on_desk = over_desk and -0.005 <= lowest - desk.height <= tol.rest_height
+    shelf = _in_shelf(world, centre)
+    board = None
+    if shelf:
+        boards = world.shelf(shelf).boards
+        board = min(range(len(boards)), key=lambda k: abs(lowest - boards[k]))
+    holding = (fingers >= 2 and shelf == "" and lowest > tol.floor_clearance
+               and not resting_on_desk)
+    return BookState(near, fingers, holding, resting_on_desk and fingers == 0, shelf, board)
+
+
+def hand_touches_a_book(robot: MujocoRobot) -> bool:
+    """Whether any finger touches any book placed in the world."""
+    for b in robot.world.catalogue:
+        try:
+            robot.book_body(b.id)
+        except KeyError:
+            continue
+        if _fingers_touching(robot, int(robot.model.geom(f"book_{b.id}").id)) > 0:
+            return True
+    return False

@@ -20,8 +20,8 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from backends.mujoco_mission import SearchLook, SimMission
 from primitives.navigation.map_picture import render_map_png
-from sim.mission_backend import SearchLook, SimMission
 from sim.recording import write_frames
 
 __all__ = ["RunMedia", "write_run_media"]

@@ -14,7 +14,7 @@ def bundled_missions() -> dict[str, Path]:
     return {
         Path(str(p)).stem: Path(str(p))
         for p in root.iterdir()
-        if str(p).endswith(".yaml")
+        if str(p).endswith(".yaml") and not str(p).endswith(".binding.yaml")
     }
 
 

@@ -1,0 +1,125 @@
+"""The built-in primitive implementations a binding can name, built on one shared kit.
+
+A :class:`Kit` holds what the built-ins share in one run: the Robot interface, the known map,
+its RGVG and one :class:`~primitives.navigation.move_to.MoveTo` (so obstacles seen on one leg
+are in the next plan), the target's catalogue entry, and the per-shelf SEARCH/APPROACH
+instances (APPROACH starts from its shelf's last SEARCH estimate; PICK_OUT grasps ahead of the
+hand at APPROACH's standoff; RELEASE lets go of what PICK_OUT holds). Every built-in gets
+only the Robot interface and the map — never ground truth.
+
+=================  ===========================================================================
+name               what it runs
+=================  ===========================================================================
+``move_to``        MOVE_TO(param): RGVG path + tracking + landmark correction + obstacle watch;
+                   ``TARGET_POS`` is the shelf the knowledge says (``shelf`` or
+                   ``shelves_left``), ``GOAL`` the desk, ``START`` the start
+``shelf_search``   scan that shelf with the hand camera for the target (template matching);
+                   reports ``located``
+``shelf_approach`` visual servo of the hand to the spine SEARCH located
+``pick_out``       finger playback on the book ahead of the hand
+``release``        the taught motion that sets down what ``pick_out`` holds
+=================  ===========================================================================
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+
+from primitives.base import ActionPrimitive, Call
+from primitives.manipulation.motion_player import BookEstimate
+from primitives.manipulation.pick_out import PickOut, estimate_ahead
+from primitives.manipulation.release import Release
+from primitives.navigation.move_params import footprint_radius
+from primitives.navigation.move_targets import MoveTargets
+from primitives.navigation.move_to import MoveTo
+from primitives.navigation.rgvg import build_rgvg
+from primitives.perception.approach import Approach, ApproachConfig
+from primitives.perception.search import Search, SearchConfig
+from primitives.robot import Robot
+from primitives.world_map import Shelf, WorldMap
+from sim.known_map import CatalogueEntry, target_entry
+from sim.world import World
+from spec.expr import Value
+
+__all__ = ["BUILTINS", "Builtin", "Kit"]
+
+Chooser = Callable[[Call], ActionPrimitive]
+
+
+class Kit:
+    """What the built-ins of one run share (see the module docstring)."""
+
+    def __init__(self, robot: Robot, world_map: WorldMap, world: World,
+                 keep_views: bool = True) -> None:
+        self.robot = robot
+        self.world_map = world_map
+        self._world = world    # only for the catalogue entry of the target (what it looks like)
+        self.targets = MoveTargets.from_map(world_map)
+        rgvg = build_rgvg(world_map, robot_radius=footprint_radius(robot.description))
+        self.move = MoveTo(robot, rgvg, self.targets)
+        self.search_cfg = SearchConfig(keep_views=keep_views)
+        self.approach_cfg = ApproachConfig()
+        self._searches: dict[str, Search] = {}
+        self._approaches: dict[str, Approach] = {}
+
+    @cached_property
+    def entry(self) -> CatalogueEntry:
+        return target_entry(self._world)
+
+    @cached_property
+    def pick(self) -> PickOut:
+        return PickOut(self.robot, self._book_ahead)
+
+    @cached_property
+    def release(self) -> Release:
+        pick = self.pick
+        return Release(self.robot, lambda: pick.held, monitor=pick.grasp_monitor)
+
+    def shelf_for(self, call: Call) -> Shelf:
+        return self.world_map.shelves[self.targets.shelf_index(call.knowledge)]
+
+    def search_for(self, call: Call) -> Search:
+        shelf = self.shelf_for(call)
+        s = self._searches.get(shelf.name)
+        if s is None:
+            spine = (self.entry.thickness, self.entry.height)
+            s = self._searches[shelf.name] = Search(self.robot, shelf, self.entry.image, spine,
+                                                    self.search_cfg)
+        return s
+
+    def approach_for(self, call: Call) -> Approach:
+        shelf = self.shelf_for(call)
+        a = self._approaches.get(shelf.name)
+        if a is None:
+            search = self.search_for(call)
+            spine = (self.entry.thickness, self.entry.height)
+            a = self._approaches[shelf.name] = Approach(
+                self.robot, shelf, self.entry.image, spine, lambda: search.estimate,
+                self.approach_cfg)
+        return a
+
+    def _book_ahead(self) -> BookEstimate:
+        """PICK_OUT's book: straight ahead of the hand at APPROACH's standoff."""
+        return estimate_ahead(self.robot.description, self.robot.arm_state().positions,
+                              self.entry.thickness, self.entry.height,
+                              standoff=self.approach_cfg.standoff_m)
+
+
+@dataclass(frozen=True, slots=True)
+class Builtin:
+    """A built-in: how to get its primitive for a call, and what a forced Fail reports."""
+
+    make: Callable[[Kit], Chooser]
+    fail_knowledge: Mapping[str, Value] = field(default_factory=dict)
+
+
+#: Built-in implementations by the name a binding uses.
+BUILTINS: Mapping[str, Builtin] = {
+    "move_to": Builtin(lambda k: lambda c: k.move),
+    "shelf_search": Builtin(lambda k: k.search_for, {"located": False}),
+    "shelf_approach": Builtin(lambda k: k.approach_for),
+    "pick_out": Builtin(lambda k: lambda c: k.pick),
+    "release": Builtin(lambda k: lambda c: k.release),
+}
