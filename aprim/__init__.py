@@ -7,6 +7,10 @@ The public façade; the work is done in ``spec`` (mission files), ``proofs`` (z3
 >>> mission = aprim.load("book_fetch")
 >>> aprim.check(mission).all_proved
 True
+
+``aprim.run(mission)`` executes it once in MuJoCo through its binding (the file
+``NAME.binding.yaml`` beside it) and ``aprim.campaign(mission, runs=20)`` runs a seeded sim
+campaign with random faults; both return result objects with a ``status``.
 """
 
 from __future__ import annotations
@@ -17,10 +21,15 @@ from typing import TYPE_CHECKING
 from spec.errors import Location, MissionError, SpecError
 
 if TYPE_CHECKING:
+    from backends.binding import Binding
+    from backends.mujoco_run import SimRun
+    from planner.world_summary import WorldCampaignResult
     from proofs.verdict import CheckReport
+    from sim.world import World
     from spec.model import Mission
 
-__all__ = ["Location", "MissionError", "SpecError", "__version__", "check", "load"]
+__all__ = ["Location", "MissionError", "SpecError", "__version__", "campaign", "check", "load",
+           "run"]
 
 __version__ = "0.1.0"
 
@@ -42,3 +51,52 @@ def check(mission: Mission | str | Path, *, engine: str = "z3",
     if not isinstance(mission, _Mission):
         mission = load(mission)
     return _check(mission, engine=engine, timeout=timeout)
+
+
+def _mission_and_world(mission: Mission | str | Path, world: str | Path | None,
+                       binding: str | Path | None) -> tuple[Mission, World, Binding]:
+    from backends.binding import load_binding
+    from backends.bound import find_binding
+    from sim.world_loader import load_world, resolve_world_path
+    from spec.model import Mission as _Mission
+
+    m = mission if isinstance(mission, _Mission) else load(mission)
+    b = load_binding(find_binding(m, binding))
+    w = load_world(resolve_world_path(world or b.world or "office"))
+    return m, w, b
+
+
+def run(mission: Mission | str | Path, *, world: str | Path | None = None,
+        binding: str | Path | None = None, seed: int = 0, out: str | Path | None = None,
+        unverified: bool = False, step_limit: int | None = None) -> SimRun:
+    """Check ``mission``, then execute it once in MuJoCo through its binding.
+
+    ``world``: a world file or shipped name (default: the binding's, else ``office``);
+    ``binding``: a binding file (default: ``NAME.binding.yaml`` beside the mission); with
+    ``out``, the run directory (trace, report.html, ...) is written there. The result's
+    ``status`` is ``goal``, ``giveup``, ``refused``, ... or ``violation``. Raises
+    :class:`SpecError` for bad input (nothing run or written).
+    """
+    from backends.bound import bind
+    from backends.mujoco_run import run_in_sim
+
+    m, w, b = _mission_and_world(mission, world, binding)
+    bound = bind(m, w, b)
+    return run_in_sim(m, w, binding=bound, seed=seed, unverified=unverified,
+                      step_limit=step_limit, out=None if out is None else Path(out))
+
+
+def campaign(mission: Mission | str | Path, *, runs: int = 20, seed: int = 0,
+             world: str | Path | None = None, binding: str | Path | None = None,
+             workers: int = 1, unverified: bool = False) -> WorldCampaignResult:
+    """A seeded MuJoCo campaign of ``runs`` runs with random worlds and faults: outcomes,
+    restores, contract violations (read through the binding's predicates) and the GOAL rate
+    with its interval next to the Markov prediction (``summary_text()``)."""
+    from aprim.sim_campaign import run_sim_campaign
+    from backends.bound import bind
+    from planner.verification import verify
+
+    m, w, b = _mission_and_world(mission, world, binding)
+    bind(m, w, b)
+    return run_sim_campaign(m, w, runs, seed, verification=verify(m, unverified=unverified),
+                            workers=workers, binding=b)

@@ -172,10 +172,6 @@ def load_binding(path: str | Path) -> Binding:
                    tuple(knowledge), tuple(done))
 
 
-def _node_loc(b: Binding, path: str) -> Location:
-    return b.loc
-
-
 def check_binding(binding: Binding, mission: Mission) -> None:
     """Check ``binding`` against ``mission`` (names only; predicates and imports elsewhere).
 
@@ -188,10 +184,6 @@ def check_binding(binding: Binding, mission: Mission) -> None:
         raise _err(binding.loc, "binding",
                    f"this binding is for mission '{binding.mission}', not '{mission.name}'")
     used = {r.primitive for r in mission.rows if r.kind is RowKind.ACTION}
-    for ref in binding.implementations:
-        if ref.primitive not in used:
-            raise _err(ref.loc, ref.path, f"the mission has no action primitive "
-                       f"'{ref.primitive}' (it has: {', '.join(sorted(used)) or 'none'})")
     for i, row in enumerate(mission.rows):
         if row.kind is not RowKind.ACTION:
             continue
@@ -200,6 +192,10 @@ def check_binding(binding: Binding, mission: Mission) -> None:
             raise SpecError(row.loc_of("primitive"), f"rows[{i}].primitive",
                             f"no implementation of primitive {label} in the binding "
                             f"{binding.source.name} (add it under 'primitives:')")
+    for ref in binding.implementations:
+        if ref.primitive not in used:
+            raise _err(ref.loc, ref.path, f"the mission has no action primitive "
+                       f"'{ref.primitive}' (it has: {', '.join(sorted(used)) or 'none'})")
     names = {v.name: v for v in mission.variables}
     for name, pred in binding.variables:
         var = names.get(name)

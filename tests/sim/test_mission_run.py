@@ -53,7 +53,7 @@ def test_aprim_run_without_arguments_fetches_the_book(tmp_path: Path) -> None:
     run = json.loads((out / "run.json").read_text())
     assert run["truth"]["on_desk"] is True and run["truth"]["holding"] is False
     assert run["conformance"]["ok"] is True
-    assert "book on the desk: True" in done.stdout
+    assert "done in the world (on_surface(object=target, surface=desk)): True" in done.stdout
     html = (out / "report.html").read_text()
     for name in ("map.png", "hand_01_shelf_a.png", "hand_03_shelf_b.png", "run.gif"):
         assert (out / name).stat().st_size > 1000, name
