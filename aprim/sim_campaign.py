@@ -5,7 +5,7 @@ and faults of :mod:`sim.campaign_faults`. Wiring only; see docs/mission.md."""
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from backends.binding import Binding
 from planner.calibration import estimate_rates, predicted_goal_rate
@@ -63,6 +63,15 @@ class SimCampaignRun:
                         world.name, check)
 
 
+def _ranges(ranges: CampaignFaultRanges | None, binding: Binding | None) -> CampaignFaultRanges:
+    """The fault ranges, with fault times over the binding's ``campaign.horizon`` if it has one
+    (a 5 s mission must not have its faults drawn over a book mission's 90 s)."""
+    r = ranges or CampaignFaultRanges()
+    if binding is not None and binding.horizon is not None and ranges is None:
+        r = replace(r, horizon=binding.horizon)
+    return r
+
+
 def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
                      verification: Verification, workers: int = 1, engine: str = "local",
                      step_limit: int | None = None, shrink: bool = True,
@@ -72,8 +81,7 @@ def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
                      ) -> WorldCampaignResult:
     """Run ``runs`` simulated missions with random worlds and faults and summarise them."""
     limit = step_limit or Executor(mission, verification=verification).step_limit
-    fn = SimCampaignRun(mission, world, verification, limit, ranges or CampaignFaultRanges(),
-                        binding)
+    fn = SimCampaignRun(mission, world, verification, limit, _ranges(ranges, binding), binding)
     t0 = time.perf_counter()
     results = run_world_runs(fn, runs, seed, workers=workers, engine=engine, progress=progress)
     seconds = time.perf_counter() - t0
@@ -98,5 +106,5 @@ def replay_run(mission: Mission, world: World, seed: int, index: int,
     from planner.campaign_runs import run_seeds
 
     limit = step_limit or Executor(mission, verification=verification).step_limit
-    fn = SimCampaignRun(mission, world, verification, limit, binding=binding)
+    fn = SimCampaignRun(mission, world, verification, limit, _ranges(None, binding), binding)
     return fn(index, run_seeds(seed, index, index + 1)[0], keep)

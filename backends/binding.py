@@ -17,6 +17,7 @@ or by the file given with ``--binding``. The format (docs/spec-format.md, "Bindi
       MOVE_TO: [shelves_left]
     done:                          # the world's evidence that GOAL means the task was done
       - {on_surface: {object: target, surface: desk}}
+    campaign: {horizon: 90}        # sim campaigns draw fault times in [0, horizon] s
 
 :func:`load_binding` reads the file (located errors); :func:`check_binding` checks it against
 the mission: every action primitive has an implementation, every physical variable a
@@ -36,7 +37,7 @@ from spec.yaml_source import YMap, YNode, YScalar, YSeq, read_yaml_file
 __all__ = ["Binding", "ImplRef", "PredicateRef", "binding_path_for", "check_binding",
            "load_binding"]
 
-_FIELDS = ("binding", "world", "primitives", "variables", "knowledge", "done")
+_FIELDS = ("binding", "world", "primitives", "variables", "knowledge", "done", "campaign")
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,6 +74,7 @@ class Binding:
     variables: tuple[tuple[str, PredicateRef], ...]
     knowledge: tuple[tuple[str, tuple[str, ...]], ...]
     done: tuple[PredicateRef, ...]
+    horizon: float | None = None   # campaign.horizon: simulated seconds of a nominal run
 
     def implementation(self, primitive: str, param: str | None) -> ImplRef | None:
         """The reference for ``primitive(param)``: the per-param one, else the default."""
@@ -168,8 +170,19 @@ def load_binding(path: str | Path) -> Binding:
     if dn is not None:
         items = dn.items if isinstance(dn, YSeq) else (dn,)
         done = [_predicate(x, f"done[{i}]") for i, x in enumerate(items)]
+    horizon = None
+    camp = root.get("campaign")
+    if camp is not None:
+        cm = _map(camp, "campaign")
+        for k, v in cm.items:
+            if k.value != "horizon":
+                raise _err(k, f"campaign.{k.value}", "unknown field (expected: horizon)")
+            if (not isinstance(v, YScalar) or isinstance(v.value, bool)
+                    or not isinstance(v.value, (int, float)) or not 0 < v.value <= 3600):
+                raise _err(v, "campaign.horizon", "expected seconds in (0, 3600]")
+            horizon = float(v.value)
     return Binding(mission, Path(path), root.loc, world, tuple(impls), tuple(variables),
-                   tuple(knowledge), tuple(done))
+                   tuple(knowledge), tuple(done), horizon)
 
 
 def check_binding(binding: Binding, mission: Mission) -> None:

@@ -35,7 +35,6 @@ from primitives.navigation.move_params import MoveReport
 from primitives.navigation.move_to import MoveTo
 from primitives.perception.search import Search
 from sim.faults import FaultPlan
-from sim.ground_truth import ground_truth
 from sim.injection import ForcedFailure, ForcedPattern, Injected, Injector
 from sim.known_map import known_map
 from sim.mujoco_robot import MujocoRobot
@@ -198,10 +197,6 @@ class SimMission:
         if not self.bound.done:
             return None
         return all(bool(read(self.robot)) for read in self.bound.done)
-
-    def truth(self) -> dict[str, Value]:
-        """Everything :func:`~sim.ground_truth.ground_truth` knows (``on_desk`` and more)."""
-        return ground_truth(self.robot)
 
     def sim_time(self) -> float:
         return float(self.robot.time)

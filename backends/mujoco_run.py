@@ -76,8 +76,8 @@ def run_in_sim(mission: Mission, world: World, *, binding: BindingArg = None, se
                     keep_views=out is not None, progress=progress)
     try:
         result = ex.run(sim_backend(sm), seed=seed, record=True)
-        truth = sm.truth()
         done = sm.done()
+        truth: dict[str, Any] = {**sm.abstract(), "done": done}
         delivered = bool(done) if done is not None else result.status.value == "goal"
         conf = check_conformance(ex.mission, result, delivered=done,
                                  done_text=bound.done_text)
@@ -112,7 +112,7 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
         write_atomic(out / "check.json", json.dumps(check, indent=2) + "\n")
     media = write_run_media(sm, out)
     summary = {"status": status, "executor_status": result.status.value,
-               "conformance": {"ok": conf.ok, "summary": conf.summary()}, "truth": truth,
+               "conformance": {"ok": conf.ok, "summary": conf.summary()}, "truth": truth,  # the binding's reading of the world at the end
                "sim_seconds": sm.sim_time(), "world": sm.world.name,
                "measures": [m.to_json() for m in sm.measures],
                "forced": [{"run": k, "outcome": o, "at": t} for k, o, t in sm.injector.forced]}

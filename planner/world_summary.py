@@ -113,8 +113,8 @@ class WorldCampaignResult:
             + ("" if self.predicted_goal is None else
                f"; the table predicts {self.predicted_goal:.3f} from the observed rates"),
             f"contract violations {self.violations}; runs not a path of the model "
-            f"{sum(1 for r in self.runs if not r.conformant)}; GOAL without the book on the "
-            f"desk {sum(1 for r in self.runs if r.status == 'goal' and not r.delivered)}",
+            f"{sum(1 for r in self.runs if not r.conformant)}; GOAL without the task done "
+            f"in the world {sum(1 for r in self.runs if r.status == 'goal' and not r.delivered)}",
             f"Fails {len(self.fails)}, restored within 5 cm / 3° / 1° per joint "
             f"{sum(1 for x in self.fails if x.get('restored'))}; max restore error "
             f"{mr['base_error_m'] * 100:.2f} cm, {mr['yaw_error_deg']:.2f}°, arm "

@@ -20,3 +20,4 @@ knowledge:
   APPROACH: [shelves_left]
 done:
   - {on_surface: {object: target, surface: desk}}
+campaign: {horizon: 90}    # a nominal run takes ~90 s simulated

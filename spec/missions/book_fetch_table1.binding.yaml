@@ -16,3 +16,4 @@ variables:
   near: {near: {object: target}}
 done:
   - {on_surface: {object: target, surface: desk}}
+campaign: {horizon: 90}

@@ -51,7 +51,7 @@ def test_aprim_run_without_arguments_fetches_the_book(tmp_path: Path) -> None:
     assert all(c["passed"] for s in trace.steps for c in s["monitor"])
     assert all("notes" in s for s in trace.steps if s["primitive"] not in ("START", "CHANGE"))
     run = json.loads((out / "run.json").read_text())
-    assert run["truth"]["on_desk"] is True and run["truth"]["holding"] is False
+    assert run["truth"]["done"] is True and run["truth"]["holding"] is False
     assert run["conformance"]["ok"] is True
     assert "done in the world (on_surface(object=target, surface=desk)): True" in done.stdout
     html = (out / "report.html").read_text()
