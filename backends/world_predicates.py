@@ -71,7 +71,7 @@ def world_places(world: World) -> dict[str, tuple[_Place, ...]]:
     for s, p in zip(world.shelves, shelves):
         out[s.name] = (p,)
     out["shelves"] = shelves
-    for name, pose in getattr(world, "places", ()):
+    for name, pose in world.places:
         out[name] = (_Place(pose, 0.0),)
     return out
 

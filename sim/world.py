@@ -172,6 +172,7 @@ class World:
     book_gap: float
     seed: int
     offsets: tuple[BookOffset, ...] = ()
+    places: tuple[tuple[str, Pose2D], ...] = ()   # named poses (issue 13), for bindings
 
     def book(self, book_id: str) -> BookSpec:
         """The catalogue entry of ``book_id``; KeyError if there is none."""

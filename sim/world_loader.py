@@ -268,12 +268,32 @@ def _build(node: YNode, source: Path) -> World:
                                 f"marker id {lm.marker_id} already used by {other.name!r}")
         landmarks.append(lm)
     obstacles = tuple(_obstacle(f) for f, _ in _items(top, "obstacles", False))
+    places = _places(top, room, desk.name, tuple(s.name for s in shelves))
     top.finish()
 
     world = World(name, source, room, doors, start, desk, tuple(shelves), tuple(catalogue),
-                  target, tuple(landmarks), obstacles, book_gap, seed)
+                  target, tuple(landmarks), obstacles, book_gap, seed, places=places)
     _check_layout(world, top)
     return world
+
+
+def _places(top: Fields, room: RoomSpec, desk: str, shelves: tuple[str, ...]
+            ) -> tuple[tuple[str, Pose2D], ...]:
+    """``places:``: named robot poses a binding's ``robot_place`` may use (issue 13)."""
+    taken = {"start", "desk", "shelves", desk, *shelves}
+    out: list[tuple[str, Pose2D]] = []
+    for f, _ in _items(top, "places", False):
+        name = f.text("name")
+        if name in taken:
+            raise SpecError(f.loc_of("name").loc, f.sub("name"),
+                            f"place name {name!r} is already a place of this world")
+        taken.add(name)
+        x = f.num("x", lo=room.xmin, hi=room.xmax)
+        y = f.num("y", lo=room.ymin, hi=room.ymax)
+        yaw = f.num("yaw", 0.0, lo=-2 * math.pi, hi=2 * math.pi)
+        f.finish()
+        out.append((name, Pose2D(x, y, yaw)))
+    return tuple(out)
 
 
 def _check_rows(f: Fields, shelf: ShelfSpec, by_id: dict[str, BookSpec], placed: set[str],

@@ -195,3 +195,18 @@ def test_aprim_run_and_campaign_refuse_an_unservable_mission(tmp_path: Path,
 def test_binding_help_is_in_run(tmp_path: Path) -> None:
     text = textwrap.dedent(_aprim("run", "--help", cwd=tmp_path).stdout)
     assert "--binding" in text
+
+
+def test_a_world_place_serves_robot_place(tmp_path: Path) -> None:
+    from sim.world_loader import parse_world
+
+    text = (ROOT / "sim" / "worlds" / "office.yaml").read_text()
+    world = parse_world(text + "places:\n  - {name: corridor, x: 6.5, y: 1.0, yaw: 1.57}\n")
+    assert dict(world.places)["corridor"].x == 6.5
+    mission = MOVE_ONLY.replace("[start, goal]", "[start, goal, hall]")
+    binding = MOVE_BINDING.replace("goal: desk", "goal: desk, hall: corridor")
+    bind(load_mission(_pair(tmp_path, mission, binding)), world)
+    with pytest.raises(SpecError, match="world office has no place 'corridor'"):
+        bind(load_mission(tmp_path / "m.yaml"), load_world(DEFAULT_WORLD))
+    with pytest.raises(SpecError, match=r"places\[0\]\.name: place name 'desk' is already"):
+        parse_world(text + "places:\n  - {name: desk, x: 6.5, y: 1.0}\n")
