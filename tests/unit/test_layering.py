@@ -1,4 +1,4 @@
-"""The design's arrows (docs/design.md, "Layers"), checked on every import of every module.
+"""The design's arrows (docs/mission.md, "Layers"), checked on every import of every module.
 
 Every ``import``/``from ... import`` of our own packages is read from the source with ``ast``
 (also the ones inside functions and under ``TYPE_CHECKING``) and held to the arrows:
