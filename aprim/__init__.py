@@ -62,7 +62,7 @@ def _mission_and_world(mission: Mission | str | Path, world: str | Path | None,
 
     m = mission if isinstance(mission, _Mission) else load(mission)
     b = load_binding(find_binding(m, binding))
-    w = load_world(resolve_world_path(world or b.world or "office"))
+    w = load_world(resolve_world_path(world or b.world_arg() or "office"))
     return m, w, b
 
 

@@ -80,7 +80,7 @@ def _campaign_sim(args: argparse.Namespace) -> int:
                             "are drawn from the seed, see docs/mission.md)")
     mission = load_mission(resolve_mission_path(args.mission))
     binding = load_binding(find_binding(mission, args.binding))
-    world = load_world(resolve_world_path(args.world or binding.world or "office"))
+    world = load_world(resolve_world_path(args.world or binding.world_arg() or "office"))
     bind(mission, world, binding)  # every binding error now, located, before any run
     v = verify(mission, unverified=args.unverified)
     if not v.allowed:

@@ -63,7 +63,7 @@ def prepare_sim_run(mission: str | None, *, world: str | None, seed: int, faults
     else:
         m = load_mission(resolve_mission_path(mission or "book_fetch"))
     b = load_binding(find_binding(m, binding))
-    w = load_world(resolve_world_path(world or b.world or "office"))
+    w = load_world(resolve_world_path(world or b.world_arg() or "office"))
     bound = bind(m, w, b)
     f = load_sim_faults(faults) if faults else SimFaults()
     check_against_world(f, w)

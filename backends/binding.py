@@ -87,6 +87,14 @@ class Binding:
     def predicate(self, variable: str) -> PredicateRef | None:
         return dict(self.variables).get(variable)
 
+    def world_arg(self) -> str | None:
+        """``world:`` as a path when it names a file beside the binding, else as written (a
+        shipped world's name, or a path from the working directory)."""
+        if self.world is None:
+            return None
+        beside = self.source.parent / self.world
+        return str(beside) if beside.is_file() else self.world
+
     def knowledge_for(self, primitive: str) -> tuple[str, ...] | None:
         return dict(self.knowledge).get(primitive)
 

@@ -18,7 +18,11 @@ name               what it runs
 ``shelf_approach`` visual servo of the hand to the spine SEARCH located
 ``pick_out``       finger playback on the book ahead of the hand
 ``release``        the taught motion that sets down what ``pick_out`` holds
+``dock``           DOCK(param): onto the world's dock ``param`` (lower-cased), on odometry fixed
+                   by the dock's wall marker in the base camera; reports the alignment
 =================  ===========================================================================
+
+MOVE_TO also takes a world place or dock as its parameter (``MOVE_TO(DOCK_FRONT)``).
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ from primitives.base import ActionPrimitive, Call
 from primitives.manipulation.motion_player import BookEstimate
 from primitives.manipulation.pick_out import PickOut, estimate_ahead
 from primitives.manipulation.release import Release
+from primitives.navigation.dock import Dock, DockTarget
 from primitives.navigation.move_params import footprint_radius
 from primitives.navigation.move_targets import MoveTargets
 from primitives.navigation.move_to import MoveTo
@@ -38,12 +43,12 @@ from primitives.navigation.rgvg import build_rgvg
 from primitives.perception.approach import Approach, ApproachConfig
 from primitives.perception.search import Search, SearchConfig
 from primitives.robot import Robot
-from primitives.world_map import Shelf, WorldMap
+from primitives.world_map import Pose2D, Shelf, WorldMap
 from sim.known_map import CatalogueEntry, target_entry
-from sim.world import World
+from sim.world import World, dock_pose
 from spec.expr import Value
 
-__all__ = ["BUILTINS", "Builtin", "Kit"]
+__all__ = ["BUILTINS", "Builtin", "Kit", "NamedTargets"]
 
 Chooser = Callable[[Call], ActionPrimitive]
 
@@ -56,7 +61,9 @@ class Kit:
         self.robot = robot
         self.world_map = world_map
         self._world = world    # only for the catalogue entry of the target (what it looks like)
-        self.targets = MoveTargets.from_map(world_map)
+        base = MoveTargets.from_map(world_map)
+        named = tuple(world.places) + tuple((d.name, dock_pose(world, d)) for d in world.docks)
+        self.targets = NamedTargets(base.start, base.goal, base.shelves, base.shelf_names, named)
         rgvg = build_rgvg(world_map, robot_radius=footprint_radius(robot.description))
         self.move = MoveTo(robot, rgvg, self.targets)
         self.search_cfg = SearchConfig(keep_views=keep_views)
@@ -67,6 +74,14 @@ class Kit:
     @cached_property
     def entry(self) -> CatalogueEntry:
         return target_entry(self._world)
+
+    @cached_property
+    def dock(self) -> Dock:
+        """DOCK over the world's docks (pose and landmark: what the map says)."""
+        marks = {lm.name: lm for lm in self.world_map.landmarks}
+        docks = {d.name: DockTarget(d.name, dock_pose(self._world, d), marks[d.landmark])
+                 for d in self._world.docks}
+        return Dock(self.robot, docks)
 
     @cached_property
     def pick(self) -> PickOut:
@@ -108,6 +123,25 @@ class Kit:
 
 
 @dataclass(frozen=True, slots=True)
+class NamedTargets(MoveTargets):
+    """MOVE_TO's targets, plus the world's named places and docks: ``MOVE_TO(DOCK_FRONT)``
+    drives to the place ``dock_front`` (the parameter, lower-cased)."""
+
+    named: tuple[tuple[str, Pose2D], ...] = ()
+
+    def resolve(self, param: str | None, knowledge: Mapping[str, Value]) -> Pose2D:
+        poses = dict(self.named)
+        if param is not None and param.lower() in poses:
+            return poses[param.lower()]
+        return MoveTargets.resolve(self, param, knowledge)
+
+    def describe(self, param: str | None, knowledge: Mapping[str, Value]) -> str:
+        if param is not None and param.lower() in dict(self.named):
+            return param.lower()
+        return MoveTargets.describe(self, param, knowledge)
+
+
+@dataclass(frozen=True, slots=True)
 class Builtin:
     """A built-in: how to get its primitive for a call, and what a forced Fail reports."""
 
@@ -122,4 +156,5 @@ BUILTINS: Mapping[str, Builtin] = {
     "shelf_approach": Builtin(lambda k: k.approach_for),
     "pick_out": Builtin(lambda k: lambda c: k.pick),
     "release": Builtin(lambda k: lambda c: k.release),
+    "dock": Builtin(lambda k: lambda c: k.dock),
 }

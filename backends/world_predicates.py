@@ -21,7 +21,7 @@ module:function ``type: bool`` or ``values: [...]``          what the function r
 ==============  ==========================================  ==================================
 
 PLACE: ``start``, ``desk``, a shelf's name, ``shelves`` (any shelf), or a name from the world's
-``places:``. OBJECT: ``target`` (the world's target) or a book id of the world. SURFACE:
+``places:`` or ``docks:``. OBJECT: ``target`` (the world's target) or a book id of the world. SURFACE:
 ``desk`` or a shelf's name. With ``frontage`` a shelf place covers the shelf's whole frontage
 (APPROACH slides the base along the shelf). ``otherwise`` may lie outside the variable's
 values: a run that ends up there is at no place the mission knows, which the monitor reports.
@@ -42,7 +42,7 @@ from primitives.world_map import Pose2D
 from sim.ground_truth import BookState, Tolerances, book_state, hand_touches_a_book
 from sim.mujoco_robot import MujocoRobot
 from sim.robot_model import ARM_STOWED
-from sim.world import World, desk_stand, shelf_inner_width, shelf_stand
+from sim.world import World, desk_stand, dock_pose, shelf_inner_width, shelf_stand
 from spec.errors import SpecError
 from spec.expr import BoolType, EnumType, IntType, Value
 from spec.model import Variable
@@ -73,6 +73,8 @@ def world_places(world: World) -> dict[str, tuple[_Place, ...]]:
     out["shelves"] = shelves
     for name, pose in world.places:
         out[name] = (_Place(pose, 0.0),)
+    for d in world.docks:
+        out[d.name] = (_Place(dock_pose(world, d), 0.0),)
     return out
 
 

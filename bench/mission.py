@@ -57,7 +57,7 @@ def bench_one(name: str, seed: int, record: bool) -> tuple[str, float]:
     """Run ``name`` once, print its figures; returns (status, simulated s per CPU-second)."""
     mission = load_mission(resolve_mission_path(name))
     b = load_binding(find_binding(mission))
-    world = load_world(resolve_world_path(b.world or "office"))
+    world = load_world(resolve_world_path(b.world_arg() or "office"))
     bound = bind(mission, world, b)
     ex = Executor(mission)  # the check happens here, outside the timed part
     with tempfile.TemporaryDirectory() as tmp:

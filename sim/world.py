@@ -27,6 +27,7 @@ __all__ = [
     "BookPlacement",
     "BookSpec",
     "DeskSpec",
+    "DockSpec",
     "DoorSpec",
     "LandmarkSpec",
     "ObstacleSpec",
@@ -36,6 +37,7 @@ __all__ = [
     "World",
     "book_placements",
     "desk_stand",
+    "dock_pose",
     "landmark_pose",
     "shelf_inner_width",
     "shelf_stand",
@@ -126,6 +128,17 @@ class LandmarkSpec:
 
 
 @dataclass(frozen=True, slots=True)
+class DockSpec:
+    """A charging dock: a floor plate ``distance`` m in front of landmark ``landmark`` (on its
+    normal); the robot is docked when its base centre is on the plate's centre, facing the
+    landmark (issue 13)."""
+
+    name: str
+    landmark: str
+    distance: float
+
+
+@dataclass(frozen=True, slots=True)
 class ObstacleSpec:
     """A box on the floor. ``hidden`` ones are not in the robot's map; ``present: false`` ones
     are parked out of the world until a fault moves them in."""
@@ -173,6 +186,7 @@ class World:
     seed: int
     offsets: tuple[BookOffset, ...] = ()
     places: tuple[tuple[str, Pose2D], ...] = ()   # named poses (issue 13), for bindings
+    docks: tuple[DockSpec, ...] = ()               # charging docks (issue 13)
 
     def book(self, book_id: str) -> BookSpec:
         """The catalogue entry of ``book_id``; KeyError if there is none."""
@@ -268,3 +282,11 @@ def landmark_pose(room: RoomSpec, lm: LandmarkSpec) -> tuple[float, float, float
 
 def _wrap(a: float) -> float:
     return math.atan2(math.sin(a), math.cos(a))
+
+
+def dock_pose(world: World, dock: DockSpec) -> Pose2D:
+    """The base pose on ``dock``: on its landmark's normal, facing the landmark."""
+    lm = next(m for m in world.landmarks if m.name == dock.landmark)
+    x, y, _, normal = landmark_pose(world.room, lm)
+    return Pose2D(x + dock.distance * math.cos(normal), y + dock.distance * math.sin(normal),
+                  _wrap(normal + math.pi))

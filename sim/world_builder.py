@@ -30,6 +30,7 @@ from sim.world import (
     SIDE_THICKNESS,
     World,
     book_placements,
+    dock_pose,
     landmark_pose,
 )
 
@@ -215,6 +216,17 @@ def _landmarks(spec: mujoco.MjSpec, world: World) -> None:
         g.contype, g.conaffinity = 0, 0
 
 
+def _docks(spec: mujoco.MjSpec, world: World) -> None:
+    """Each dock: a thin plate on the floor (seen, not collided with: the base drives onto it)."""
+    for d in world.docks:
+        p = dock_pose(world, d)
+        body = spec.worldbody.add_body(name=f"dock_{d.name}", pos=[p.x, p.y, 0.0],
+                                       quat=yaw_quat(p.yaw))
+        g = body.add_geom(name=f"dock_{d.name}", type=G.mjGEOM_BOX, size=[0.25, 0.25, 0.002],
+                          pos=[0, 0, 0.002], rgba=[0.15, 0.55, 0.25, 1.0], group=1)
+        g.contype, g.conaffinity = 0, 0
+
+
 def _obstacles(spec: mujoco.MjSpec, world: World) -> None:
     for o in world.obstacles:
         rgba = [0.85, 0.3, 0.2, 1.0] if o.hidden else [0.45, 0.5, 0.42, 1.0]
@@ -240,6 +252,7 @@ def build_spec(world: World, *, sleep: bool = True, books: bool = True) -> mujoc
     if books:
         _books(spec, world, sleep)
     _landmarks(spec, world)
+    _docks(spec, world)
     _obstacles(spec, world)
     add_robot(spec)
     return spec

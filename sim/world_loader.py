@@ -17,6 +17,7 @@ from sim.world import (
     BOARD_THICKNESS,
     BookSpec,
     DeskSpec,
+    DockSpec,
     DoorSpec,
     LandmarkSpec,
     ObstacleSpec,
@@ -269,10 +270,12 @@ def _build(node: YNode, source: Path) -> World:
         landmarks.append(lm)
     obstacles = tuple(_obstacle(f) for f, _ in _items(top, "obstacles", False))
     places = _places(top, room, desk.name, tuple(s.name for s in shelves))
+    docks = _docks(top, {lm.name for lm in landmarks}, {n for n, _ in places})
     top.finish()
 
     world = World(name, source, room, doors, start, desk, tuple(shelves), tuple(catalogue),
-                  target, tuple(landmarks), obstacles, book_gap, seed, places=places)
+                  target, tuple(landmarks), obstacles, book_gap, seed, places=places,
+                  docks=docks)
     _check_layout(world, top)
     return world
 
@@ -293,6 +296,22 @@ def _places(top: Fields, room: RoomSpec, desk: str, shelves: tuple[str, ...]
         yaw = f.num("yaw", 0.0, lo=-2 * math.pi, hi=2 * math.pi)
         f.finish()
         out.append((name, Pose2D(x, y, yaw)))
+    return tuple(out)
+
+
+def _docks(top: Fields, landmarks: set[str], places: set[str]) -> tuple[DockSpec, ...]:
+    """``docks:``: a floor plate in front of a landmark, facing it (issue 13)."""
+    out: list[DockSpec] = []
+    for f, _ in _items(top, "docks", False):
+        name = f.text("name")
+        if name in places or any(d.name == name for d in out):
+            raise SpecError(f.loc_of("name").loc, f.sub("name"), f"duplicate place {name!r}")
+        lm = f.text("landmark")
+        if lm not in landmarks:
+            raise SpecError(f.loc_of("landmark").loc, f.sub("landmark"),
+                            f"no landmark {lm!r} in this world")
+        out.append(DockSpec(name, lm, f.num("distance", lo=0.5, hi=5.0)))
+        f.finish()
     return tuple(out)
 
 

@@ -210,3 +210,16 @@ def test_a_world_place_serves_robot_place(tmp_path: Path) -> None:
         bind(load_mission(tmp_path / "m.yaml"), load_world(DEFAULT_WORLD))
     with pytest.raises(SpecError, match=r"places\[0\]\.name: place name 'desk' is already"):
         parse_world(text + "places:\n  - {name: desk, x: 6.5, y: 1.0}\n")
+
+
+def test_a_dock_needs_a_landmark_of_the_world() -> None:
+    from sim.world_loader import parse_world
+
+    text = (ROOT / "sim" / "worlds" / "office.yaml").read_text()
+    with pytest.raises(SpecError, match=r"docks\[0\]\.landmark: no landmark 'nowhere'"):
+        parse_world(text + "docks:\n  - {name: d, landmark: nowhere, distance: 1.0}\n")
+    world = parse_world(text + "docks:\n  - {name: d, landmark: west_south, distance: 1.0}\n")
+    from sim.world import dock_pose
+
+    p = dock_pose(world, world.docks[0])
+    assert (round(p.x, 6), round(p.y, 6), round(abs(p.yaw), 4)) == (1.0, 1.8, 3.1416)
