@@ -20,9 +20,13 @@ name               what it runs
 ``release``        the taught motion that sets down what ``pick_out`` holds
 ``dock``           DOCK(param): onto the world's dock ``param`` (lower-cased), on odometry fixed
                    by the dock's wall marker in the base camera; reports the alignment
+
+``pass_door``      PASS_DOOR(param): push through the world's hinged door ``param`` from its
+                   ``_front`` place to its ``_back`` place (the spring closes it behind)
 =================  ===========================================================================
 
-MOVE_TO also takes a world place or dock as its parameter (``MOVE_TO(DOCK_FRONT)``).
+MOVE_TO also takes a world place, dock, or a hinged door's ``NAME_front`` / ``NAME_back`` as
+its parameter (``MOVE_TO(DOCK_FRONT)``, ``MOVE_TO(DOOR_1_FRONT)``).
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ from primitives.navigation.dock import Dock, DockTarget
 from primitives.navigation.move_params import footprint_radius
 from primitives.navigation.move_targets import MoveTargets
 from primitives.navigation.move_to import MoveTo
+from primitives.navigation.pass_door import DoorPassage, PassDoor
 from primitives.navigation.rgvg import build_rgvg
 from primitives.perception.approach import Approach, ApproachConfig
 from primitives.perception.search import Search, SearchConfig
@@ -62,7 +67,9 @@ class Kit:
         self.world_map = world_map
         self._world = world    # only for the catalogue entry of the target (what it looks like)
         base = MoveTargets.from_map(world_map)
-        named = tuple(world.places) + tuple((d.name, dock_pose(world, d)) for d in world.docks)
+        named = (tuple(world.places) + tuple((d.name, dock_pose(world, d)) for d in world.docks)
+                 + tuple(p for d in world.hinged_doors
+                         for p in ((f"{d.name}_front", d.front()), (f"{d.name}_back", d.back()))))
         self.targets = NamedTargets(base.start, base.goal, base.shelves, base.shelf_names, named)
         rgvg = build_rgvg(world_map, robot_radius=footprint_radius(robot.description))
         self.move = MoveTo(robot, rgvg, self.targets)
@@ -82,6 +89,12 @@ class Kit:
         docks = {d.name: DockTarget(d.name, dock_pose(self._world, d), marks[d.landmark])
                  for d in self._world.docks}
         return Dock(self.robot, docks)
+
+    @cached_property
+    def pass_door(self) -> PassDoor:
+        """PASS_DOOR over the world's hinged doors (where they are: what the map says)."""
+        return PassDoor(self.robot, {d.name: DoorPassage(d.name, d.front(), d.back())
+                                     for d in self._world.hinged_doors})
 
     @cached_property
     def pick(self) -> PickOut:
@@ -157,4 +170,5 @@ BUILTINS: Mapping[str, Builtin] = {
     "pick_out": Builtin(lambda k: lambda c: k.pick),
     "release": Builtin(lambda k: lambda c: k.release),
     "dock": Builtin(lambda k: lambda c: k.dock),
+    "pass_door": Builtin(lambda k: lambda c: k.pass_door),
 }

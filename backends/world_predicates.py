@@ -16,6 +16,7 @@ near            ``object: OBJECT``                           bool: the hand at i
 on_surface      ``object: OBJECT``, ``surface: SURFACE``,    bool: resting there, untouched
                 ``board: N`` (a shelf's board, optional)
 hand_empty      (none)                                       bool: no finger touches a book
+door_open       ``door: NAME``, ``angle_deg`` (default 10)   bool: the hinge opened further
 arm_stowed      (none)                                       bool
 module:function ``type: bool`` or ``values: [...]``          what the function returns
 ==============  ==========================================  ==================================
@@ -53,7 +54,8 @@ __all__ = ["PREDICATES", "Reader", "WorldView", "compile_predicate", "world_plac
 Reader = Callable[[MujocoRobot], Value]
 
 #: The library's predicate names.
-PREDICATES = ("robot_place", "holding", "near", "on_surface", "hand_empty", "arm_stowed")
+PREDICATES = ("robot_place", "holding", "near", "on_surface", "hand_empty", "arm_stowed",
+              "door_open")
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,6 +77,9 @@ def world_places(world: World) -> dict[str, tuple[_Place, ...]]:
         out[name] = (_Place(pose, 0.0),)
     for d in world.docks:
         out[d.name] = (_Place(dock_pose(world, d), 0.0),)
+    for h in world.hinged_doors:
+        out[f"{h.name}_front"] = (_Place(h.front(), 0.0),)
+        out[f"{h.name}_back"] = (_Place(h.back(), 0.0),)
     return out
 
 
@@ -185,12 +190,34 @@ def compile_predicate(ref: PredicateRef, var: Variable, world: World,
         _want(var, ref, "bool")
         _Args(ref, ())
         return lambda r: not hand_touches_a_book(r)
+    if ref.name == "door_open":
+        _want(var, ref, "bool")
+        return _door_open(ref, world)
     if ref.name == "arm_stowed":
         _want(var, ref, "bool")
         _Args(ref, ())
         return lambda r: _stowed(r, tol)
     raise SpecError(ref.loc, ref.path, f"unknown world predicate '{ref.name}' (known: "
                     f"{', '.join(PREDICATES)}, or module:function for your own)")
+
+
+def _door_open(ref: PredicateRef, world: World) -> Reader:
+    args = _Args(ref, ("door", "angle_deg"))
+    name, node = args.text("door")
+    doors = [d.name for d in world.hinged_doors]
+    if name not in doors:
+        raise SpecError(node.loc if node is not None else ref.loc, f"{ref.path}.door",
+                        f"world {world.name} has no hinged door '{name}' (it has: "
+                        f"{', '.join(doors) or 'none'})")
+    a = args.node("angle_deg")
+    limit = math.radians(float(a.value)) if isinstance(a, YScalar) and isinstance(
+        a.value, (int, float)) and not isinstance(a.value, bool) else math.radians(10.0)
+
+    def read(robot: MujocoRobot) -> Value:
+        m, d = robot.model, robot.data
+        return abs(float(d.qpos[m.joint(f"door_{name}_hinge").qposadr[0]])) > limit
+
+    return read
 
 
 def _stowed(robot: MujocoRobot, tol: Tolerances) -> bool:

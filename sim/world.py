@@ -28,6 +28,7 @@ __all__ = [
     "BookSpec",
     "DeskSpec",
     "DockSpec",
+    "HingedDoorSpec",
     "DoorSpec",
     "LandmarkSpec",
     "ObstacleSpec",
@@ -139,6 +140,33 @@ class DockSpec:
 
 
 @dataclass(frozen=True, slots=True)
+class HingedDoorSpec:
+    """A door panel on a vertical hinge joint with a closing spring, in a doorway centred at
+    (``x``, ``y``); ``yaw`` is the direction of passage (from side A to side B, the way it
+    opens). ``hinge`` is the side of the hinge as seen walking through it (``left``/``right``).
+    The walls beside the doorway are ordinary obstacles. ``approach`` is how far in front of
+    and behind the doorway the places ``NAME_front`` / ``NAME_back`` lie (issue 13)."""
+
+    name: str
+    x: float
+    y: float
+    yaw: float
+    width: float
+    hinge: Literal["left", "right"]
+    stiffness: float      # N·m/rad, towards closed
+    damping: float        # N·m·s/rad
+    approach: float
+
+    def front(self) -> Pose2D:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return Pose2D(self.x - self.approach * c, self.y - self.approach * s, self.yaw)
+
+    def back(self) -> Pose2D:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return Pose2D(self.x + self.approach * c, self.y + self.approach * s, self.yaw)
+
+
+@dataclass(frozen=True, slots=True)
 class ObstacleSpec:
     """A box on the floor. ``hidden`` ones are not in the robot's map; ``present: false`` ones
     are parked out of the world until a fault moves them in."""
@@ -187,6 +215,7 @@ class World:
     offsets: tuple[BookOffset, ...] = ()
     places: tuple[tuple[str, Pose2D], ...] = ()   # named poses (issue 13), for bindings
     docks: tuple[DockSpec, ...] = ()               # charging docks (issue 13)
+    hinged_doors: tuple[HingedDoorSpec, ...] = ()  # doors on a hinge with a spring (issue 13)
 
     def book(self, book_id: str) -> BookSpec:
         """The catalogue entry of ``book_id``; KeyError if there is none."""

@@ -227,6 +227,28 @@ def _docks(spec: mujoco.MjSpec, world: World) -> None:
         g.contype, g.conaffinity = 0, 0
 
 
+def _hinged_doors(spec: mujoco.MjSpec, world: World) -> None:
+    """Each hinged door: a panel body on a hinge joint (axis z) with a spring that closes it
+    (stiffness, damping; springref 0 = closed) and a range that lets it open only towards
+    side B. It is held closed by the spring alone: the robot opens it by pushing."""
+    for d in world.hinged_doors:
+        c, s = math.cos(d.yaw), math.sin(d.yaw)
+        left = (-s, c)
+        side = 1.0 if d.hinge == "left" else -1.0
+        hx, hy = d.x + side * left[0] * d.width / 2, d.y + side * left[1] * d.width / 2
+        panel_yaw = math.atan2(-side * left[1], -side * left[0])  # from the hinge across
+        body = spec.worldbody.add_body(name=f"door_{d.name}", pos=[hx, hy, 0.0],
+                                       quat=yaw_quat(panel_yaw))
+        lo, hi = (0.0, 1.75) if side > 0 else (-1.75, 0.0)
+        body.add_joint(name=f"door_{d.name}_hinge", type=mujoco.mjtJoint.mjJNT_HINGE,
+                       axis=[0, 0, 1], stiffness=d.stiffness, springref=0.0, damping=d.damping,
+                       range=[lo, hi], limited=mujoco.mjtLimited.mjLIMITED_TRUE)
+        g = body.add_geom(name=f"door_{d.name}", type=G.mjGEOM_BOX,
+                          size=[d.width / 2 - 0.015, 0.02, 1.0], pos=[d.width / 2, 0.0, 1.005],
+                          rgba=[0.55, 0.38, 0.2, 1.0], mass=6.0)
+        g.contype, g.conaffinity = CONTACT_ENV
+
+
 def _obstacles(spec: mujoco.MjSpec, world: World) -> None:
     for o in world.obstacles:
         rgba = [0.85, 0.3, 0.2, 1.0] if o.hidden else [0.45, 0.5, 0.42, 1.0]
@@ -253,6 +275,7 @@ def build_spec(world: World, *, sleep: bool = True, books: bool = True) -> mujoc
         _books(spec, world, sleep)
     _landmarks(spec, world)
     _docks(spec, world)
+    _hinged_doors(spec, world)
     _obstacles(spec, world)
     add_robot(spec)
     return spec

@@ -19,6 +19,7 @@ from sim.world import (
     DeskSpec,
     DockSpec,
     DoorSpec,
+    HingedDoorSpec,
     LandmarkSpec,
     ObstacleSpec,
     Pattern,
@@ -271,11 +272,12 @@ def _build(node: YNode, source: Path) -> World:
     obstacles = tuple(_obstacle(f) for f, _ in _items(top, "obstacles", False))
     places = _places(top, room, desk.name, tuple(s.name for s in shelves))
     docks = _docks(top, {lm.name for lm in landmarks}, {n for n, _ in places})
+    hinged = _hinged_doors(top, room, {n for n, _ in places} | {d.name for d in docks})
     top.finish()
 
     world = World(name, source, room, doors, start, desk, tuple(shelves), tuple(catalogue),
                   target, tuple(landmarks), obstacles, book_gap, seed, places=places,
-                  docks=docks)
+                  docks=docks, hinged_doors=hinged)
     _check_layout(world, top)
     return world
 
@@ -312,6 +314,26 @@ def _docks(top: Fields, landmarks: set[str], places: set[str]) -> tuple[DockSpec
                             f"no landmark {lm!r} in this world")
         out.append(DockSpec(name, lm, f.num("distance", lo=0.5, hi=5.0)))
         f.finish()
+    return tuple(out)
+
+
+def _hinged_doors(top: Fields, room: RoomSpec, taken: set[str]) -> tuple[HingedDoorSpec, ...]:
+    """``hinged_doors:``: a panel on a hinge joint with a closing spring (issue 13)."""
+    out: list[HingedDoorSpec] = []
+    for f, _ in _items(top, "hinged_doors", False):
+        name = f.text("name")
+        for n in (name, f"{name}_front", f"{name}_back"):
+            if n in taken:
+                raise SpecError(f.loc_of("name").loc, f.sub("name"), f"duplicate place {n!r}")
+        taken.update((name, f"{name}_front", f"{name}_back"))
+        d = HingedDoorSpec(
+            name, f.num("x", lo=room.xmin, hi=room.xmax), f.num("y", lo=room.ymin, hi=room.ymax),
+            f.num("yaw", 0.0, lo=-2 * math.pi, hi=2 * math.pi), f.num("width", lo=0.7, hi=2.0),
+            f.text("hinge", "left", choices=("left", "right")),  # type: ignore[arg-type]
+            f.num("stiffness", 2.0, lo=0.0, hi=50.0), f.num("damping", 1.0, lo=0.0, hi=50.0),
+            f.num("approach", 0.9, lo=0.5, hi=3.0))
+        f.finish()
+        out.append(d)
     return tuple(out)
 
 
