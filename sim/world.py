@@ -156,6 +156,7 @@ class HingedDoorSpec:
     stiffness: float      # N·m/rad, towards closed
     damping: float        # N·m·s/rad
     approach: float
+    locked: bool = False  # a locked door opens by a few millimetres only
 
     def front(self) -> Pose2D:
         c, s = math.cos(self.yaw), math.sin(self.yaw)

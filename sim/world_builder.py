@@ -239,7 +239,8 @@ def _hinged_doors(spec: mujoco.MjSpec, world: World) -> None:
         panel_yaw = math.atan2(-side * left[1], -side * left[0])  # from the hinge across
         body = spec.worldbody.add_body(name=f"door_{d.name}", pos=[hx, hy, 0.0],
                                        quat=yaw_quat(panel_yaw))
-        lo, hi = (0.0, 1.75) if side > 0 else (-1.75, 0.0)
+        swing = 0.01 if d.locked else 1.75
+        lo, hi = (0.0, swing) if side > 0 else (-swing, 0.0)
         body.add_joint(name=f"door_{d.name}_hinge", type=mujoco.mjtJoint.mjJNT_HINGE,
                        axis=[0, 0, 1], stiffness=d.stiffness, springref=0.0, damping=d.damping,
                        range=[lo, hi], limited=mujoco.mjtLimited.mjLIMITED_TRUE)

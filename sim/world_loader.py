@@ -331,7 +331,7 @@ def _hinged_doors(top: Fields, room: RoomSpec, taken: set[str]) -> tuple[HingedD
             f.num("yaw", 0.0, lo=-2 * math.pi, hi=2 * math.pi), f.num("width", lo=0.7, hi=2.0),
             f.text("hinge", "left", choices=("left", "right")),  # type: ignore[arg-type]
             f.num("stiffness", 2.0, lo=0.0, hi=50.0), f.num("damping", 1.0, lo=0.0, hi=50.0),
-            f.num("approach", 0.9, lo=0.5, hi=3.0))
+            f.num("approach", 0.9, lo=0.5, hi=3.0), f.flag("locked", False))
         f.finish()
         out.append(d)
     return tuple(out)
