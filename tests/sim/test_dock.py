@@ -22,13 +22,14 @@ from sim.world_loader import load_world
 from spec.loader import load_mission
 
 ROOT = Path(__file__).resolve().parents[2]
-EXAMPLE = ROOT / "examples" / "dock_charge"
+EXAMPLE = ROOT / "spec" / "missions"
+WORLD = EXAMPLE / "worlds" / "office_dock.yaml"
 
 
 @pytest.mark.slow
 def test_dock_reaches_the_plate_and_reports_its_alignment() -> None:
     mission = load_mission(EXAMPLE / "dock_charge.yaml")
-    world = load_world(EXAMPLE / "office_dock.yaml")
+    world = load_world(WORLD)
     sm = SimMission(world, bind(mission, world), seed=0, record_every=None)
     try:
         result = Executor(mission).run(sim_backend(sm), seed=0, record=True)
@@ -54,7 +55,7 @@ def test_dock_reaches_the_plate_and_reports_its_alignment() -> None:
 @pytest.mark.slow
 def test_a_forced_fail_of_dock_is_restored_then_retried() -> None:
     mission = load_mission(EXAMPLE / "dock_charge.yaml")
-    world = load_world(EXAMPLE / "office_dock.yaml")
+    world = load_world(WORLD)
     run = run_in_sim(mission, world, seed=1, record_every=None,
                      pattern=ForcedPattern(("ok", "fail", "ok"), after=2.0))
     assert run.status == "goal" and run.conformance.ok, run.conformance.summary()
@@ -63,11 +64,11 @@ def test_a_forced_fail_of_dock_is_restored_then_retried() -> None:
 
 
 @pytest.mark.slow
-def test_aprim_run_dock_charge(tmp_path: Path) -> None:
+def test_aprim_run_dock_charge_by_name(tmp_path: Path) -> None:
     env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "MUJOCO_GL": "egl"}
     out = tmp_path / "run"
     done = subprocess.run([sys.executable, "-m", "aprim", "run",
-                           str(EXAMPLE / "dock_charge.yaml"), "--out", str(out)],
+                           "dock_charge", "--out", str(out)],
                           capture_output=True, text=True, cwd=tmp_path, env=env, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "the run is a path of the model" in done.stdout and "docked on dock_1" in done.stderr

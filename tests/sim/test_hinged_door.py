@@ -25,7 +25,8 @@ from spec.model import Variable
 from spec.yaml_source import parse_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
-EXAMPLE = ROOT / "examples" / "deliver_through_door"
+EXAMPLE = ROOT / "spec" / "missions"
+WORLD = EXAMPLE / "worlds" / "two_rooms.yaml"
 
 
 def _run(world: World) -> tuple[object, list[float], list[bool]]:
@@ -57,7 +58,7 @@ def _run(world: World) -> tuple[object, list[float], list[bool]]:
 
 @pytest.mark.slow
 def test_the_base_pushes_the_door_open_and_the_spring_closes_it() -> None:
-    result, angles, opened = _run(load_world(EXAMPLE / "two_rooms.yaml"))
+    result, angles, opened = _run(load_world(WORLD))
     assert result.status.value == "goal", result.reason  # type: ignore[attr-defined]
     assert max(angles) > 1.05, max(angles)          # > 60 degrees: pushed open for real
     assert abs(angles[-1]) < 0.05, angles[-1]       # the spring closed it again
@@ -66,7 +67,7 @@ def test_the_base_pushes_the_door_open_and_the_spring_closes_it() -> None:
 
 @pytest.mark.slow
 def test_a_door_that_does_not_give_stalls_pass_door_and_is_backed_out_of() -> None:
-    world = load_world(EXAMPLE / "two_rooms.yaml")
+    world = load_world(WORLD)
     (door,) = world.hinged_doors
     locked = replace(world, hinged_doors=(replace(door, locked=True),))
     result, angles, _ = _run(locked)

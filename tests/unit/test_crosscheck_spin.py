@@ -43,7 +43,8 @@ def _compare(batch: list[Mission], workdir: Path, seen: Counter[tuple[bool, bool
 def test_shipped_missions_agree(tmp_path: Path) -> None:
     seen: Counter[tuple[bool, bool]] = Counter()
     _compare(shipped(), tmp_path, seen)
-    assert seen == Counter({(True, True): 1, (True, False): 1})
+    # book_fetch_table1 does not terminate; every other shipped mission proves both
+    assert seen == Counter({(True, True): len(shipped()) - 1, (True, False): 1})
 
 
 def test_one_mission_model_with_local_budgets(tmp_path: Path) -> None:
@@ -69,7 +70,8 @@ def test_atomic_transitions_agree_with_d_step(tmp_path: Path) -> None:
             assert line.split("goto ")[1].split()[0] == location, line
     assert "d_step {" in promela_batch(shipped()).text
     _compare(shipped(), tmp_path, seen, dstep_limit=0)
-    assert seen == Counter({(True, True): 1, (True, False): 1})
+    # book_fetch_table1 does not terminate; every other shipped mission proves both
+    assert seen == Counter({(True, True): len(shipped()) - 1, (True, False): 1})
 
 
 def test_random_missions_agree(tmp_path: Path) -> None:

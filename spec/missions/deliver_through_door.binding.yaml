@@ -1,6 +1,6 @@
-# deliver_through_door on the simulated robot, in two_rooms.yaml (beside).
+# deliver_through_door on the simulated robot, in two_rooms.yaml (spec/missions/worlds/).
 binding: deliver_through_door
-world: two_rooms.yaml
+world: worlds/two_rooms.yaml
 primitives:
   MOVE_TO: move_to
   PASS_DOOR: pass_door

@@ -1,6 +1,6 @@
-# dock_charge on the simulated robot, in the office with a dock (office_dock.yaml, beside).
+# dock_charge on the simulated robot, in the office with a dock (spec/missions/worlds/office_dock.yaml).
 binding: dock_charge
-world: office_dock.yaml
+world: worlds/office_dock.yaml
 primitives:
   MOVE_TO: move_to
   DOCK: dock
