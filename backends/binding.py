@@ -37,7 +37,8 @@ from spec.yaml_source import YMap, YNode, YScalar, YSeq, read_yaml_file
 __all__ = ["Binding", "ImplRef", "PredicateRef", "binding_path_for", "check_binding",
            "load_binding"]
 
-_FIELDS = ("binding", "world", "primitives", "variables", "knowledge", "done", "campaign")
+_FIELDS = ("binding", "world", "primitives", "variables", "knowledge", "done", "campaign",
+           "objects")
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,6 +76,9 @@ class Binding:
     knowledge: tuple[tuple[str, tuple[str, ...]], ...]
     done: tuple[PredicateRef, ...]
     horizon: float | None = None   # campaign.horizon: simulated seconds of a nominal run
+    #: objects: param -> (book id or "target", shelf name or None) — what the book built-ins
+    #: look for and where, by parameter (``SEARCH(SECOND)``); default: TARGET -> the target
+    objects: tuple[tuple[str, str, str | None, Location], ...] = ()
 
     def implementation(self, primitive: str, param: str | None) -> ImplRef | None:
         """The reference for ``primitive(param)``: the per-param one, else the default."""
@@ -189,8 +193,25 @@ def load_binding(path: str | Path) -> Binding:
                     or not isinstance(v.value, (int, float)) or not 0 < v.value <= 3600):
                 raise _err(v, "campaign.horizon", "expected seconds in (0, 3600]")
             horizon = float(v.value)
+    objects: list[tuple[str, str, str | None, Location]] = []
+    ob = root.get("objects")
+    if ob is not None:
+        for k, v in _map(ob, "objects").items:
+            param = _text(k, "objects")
+            vm = _map(v, f"objects.{param}")
+            for kk, _ in vm.items:
+                if kk.value not in ("book", "shelf"):
+                    raise _err(kk, f"objects.{param}.{kk.value}", "unknown field (expected: "
+                               "book, shelf)")
+            book_node = vm.get("book")
+            if book_node is None:
+                raise _err(vm, f"objects.{param}.book", "missing required field")
+            shelf_node = vm.get("shelf")
+            objects.append((param, _text(book_node, f"objects.{param}.book"),
+                            None if shelf_node is None else
+                            _text(shelf_node, f"objects.{param}.shelf"), k.loc))
     return Binding(mission, Path(path), root.loc, world, tuple(impls), tuple(variables),
-                   tuple(knowledge), tuple(done), horizon)
+                   tuple(knowledge), tuple(done), horizon, tuple(objects))
 
 
 def check_binding(binding: Binding, mission: Mission) -> None:

@@ -73,6 +73,15 @@ def bind(mission: Mission, world: World, binding: Binding | str | Path | None = 
         pred = b.predicate(var.name)
         assert pred is not None  # check_binding
         readers.append((var.name, compile_predicate(pred, var, world)))
+    placed = {x for s in world.shelves for row in s.rows for x in row}
+    for param, book, shelf, loc in b.objects:
+        bid = world.target if book == "target" else book
+        if bid not in placed:
+            raise SpecError(loc, f"objects.{param}.book",
+                            f"world {world.name} has no object '{bid}' on a shelf")
+        if shelf is not None and shelf not in {s.name for s in world.shelves}:
+            raise SpecError(loc, f"objects.{param}.shelf",
+                            f"world {world.name} has no shelf '{shelf}'")
     done_var = Variable("done", BoolType(), False, True, b.loc)
     done = tuple(compile_predicate(p, done_var, world) for p in b.done)
     text = " and ".join(_describe(p.name, p.args) for p in b.done)

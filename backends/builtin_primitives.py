@@ -49,7 +49,7 @@ from primitives.perception.approach import Approach, ApproachConfig
 from primitives.perception.search import Search, SearchConfig
 from primitives.robot import Robot
 from primitives.world_map import Pose2D, Shelf, WorldMap
-from sim.known_map import CatalogueEntry, target_entry
+from sim.known_map import CatalogueEntry, catalogue_entry
 from sim.world import World, dock_pose
 from spec.expr import Value
 
@@ -62,12 +62,16 @@ class Kit:
     """What the built-ins of one run share (see the module docstring)."""
 
     def __init__(self, robot: Robot, world_map: WorldMap, world: World,
-                 keep_views: bool = True) -> None:
+                 keep_views: bool = True,
+                 objects: tuple[tuple[str, str, str | None], ...] = ()) -> None:
         self.robot = robot
         self.world_map = world_map
-        self._world = world    # only for the catalogue entry of the target (what it looks like)
+        self._world = world    # for catalogue entries (what a book looks like), docks, doors
+        #: param -> (book id, shelf name or None: the knowledge says)
+        self.objects = {p: (world.target if b == "target" else b, s) for p, b, s in objects}
         base = MoveTargets.from_map(world_map)
         named = (tuple(world.places) + tuple((d.name, dock_pose(world, d)) for d in world.docks)
+                 + tuple((s.name, s.stand) for s in world_map.shelves)
                  + tuple(p for d in world.hinged_doors
                          for p in ((f"{d.name}_front", d.front()), (f"{d.name}_back", d.back()))))
         self.targets = NamedTargets(base.start, base.goal, base.shelves, base.shelf_names, named)
@@ -75,12 +79,11 @@ class Kit:
         self.move = MoveTo(robot, rgvg, self.targets)
         self.search_cfg = SearchConfig(keep_views=keep_views)
         self.approach_cfg = ApproachConfig()
-        self._searches: dict[str, Search] = {}
-        self._approaches: dict[str, Approach] = {}
-
-    @cached_property
-    def entry(self) -> CatalogueEntry:
-        return target_entry(self._world)
+        self._searches: dict[tuple[str, str], Search] = {}
+        self._approaches: dict[tuple[str, str], Approach] = {}
+        self._entries: dict[str, CatalogueEntry] = {}
+        self._picks: dict[str, PickOut] = {}
+        self._releases: dict[int, Release] = {}
 
     @cached_property
     def dock(self) -> Dock:
@@ -96,43 +99,62 @@ class Kit:
         return PassDoor(self.robot, {d.name: DoorPassage(d.name, d.front(), d.back())
                                      for d in self._world.hinged_doors})
 
-    @cached_property
-    def pick(self) -> PickOut:
-        return PickOut(self.robot, self._book_ahead)
+    def book_for(self, call: Call) -> str:
+        """The book ``call`` is about: the binding's ``objects`` by param, else the target."""
+        got = self.objects.get(call.param or "")
+        return got[0] if got is not None else self._world.target
 
-    @cached_property
-    def release(self) -> Release:
-        pick = self.pick
-        return Release(self.robot, lambda: pick.held, monitor=pick.grasp_monitor)
+    def entry_for(self, call: Call) -> CatalogueEntry:
+        book = self.book_for(call)
+        if book not in self._entries:
+            self._entries[book] = catalogue_entry(self._world, book)
+        return self._entries[book]
 
     def shelf_for(self, call: Call) -> Shelf:
+        got = self.objects.get(call.param or "")
+        if got is not None and got[1] is not None:
+            return next(s for s in self.world_map.shelves if s.name == got[1])
         return self.world_map.shelves[self.targets.shelf_index(call.knowledge)]
 
     def search_for(self, call: Call) -> Search:
-        shelf = self.shelf_for(call)
-        s = self._searches.get(shelf.name)
+        shelf, entry = self.shelf_for(call), self.entry_for(call)
+        key = (shelf.name, entry.id)
+        s = self._searches.get(key)
         if s is None:
-            spine = (self.entry.thickness, self.entry.height)
-            s = self._searches[shelf.name] = Search(self.robot, shelf, self.entry.image, spine,
-                                                    self.search_cfg)
+            s = self._searches[key] = Search(self.robot, shelf, entry.image,
+                                             (entry.thickness, entry.height), self.search_cfg)
         return s
 
     def approach_for(self, call: Call) -> Approach:
-        shelf = self.shelf_for(call)
-        a = self._approaches.get(shelf.name)
+        shelf, entry = self.shelf_for(call), self.entry_for(call)
+        key = (shelf.name, entry.id)
+        a = self._approaches.get(key)
         if a is None:
             search = self.search_for(call)
-            spine = (self.entry.thickness, self.entry.height)
-            a = self._approaches[shelf.name] = Approach(
-                self.robot, shelf, self.entry.image, spine, lambda: search.estimate,
-                self.approach_cfg)
+            a = self._approaches[key] = Approach(
+                self.robot, shelf, entry.image, (entry.thickness, entry.height),
+                lambda: search.estimate, self.approach_cfg)
         return a
 
-    def _book_ahead(self) -> BookEstimate:
-        """PICK_OUT's book: straight ahead of the hand at APPROACH's standoff."""
-        return estimate_ahead(self.robot.description, self.robot.arm_state().positions,
-                              self.entry.thickness, self.entry.height,
-                              standoff=self.approach_cfg.standoff_m)
+    def pick_for(self, call: Call) -> PickOut:
+        entry = self.entry_for(call)
+        p = self._picks.get(entry.id)
+        if p is None:
+            def ahead() -> BookEstimate:
+                """PICK_OUT's book: straight ahead of the hand at APPROACH's standoff."""
+                return estimate_ahead(self.robot.description, self.robot.arm_state().positions,
+                                      entry.thickness, entry.height,
+                                      standoff=self.approach_cfg.standoff_m)
+            p = self._picks[entry.id] = PickOut(self.robot, ahead)
+        return p
+
+    def release_for(self, call: Call) -> Release:
+        pick = self.pick_for(call)
+        r = self._releases.get(id(pick))
+        if r is None:
+            r = self._releases[id(pick)] = Release(self.robot, lambda: pick.held,
+                                                   monitor=pick.grasp_monitor)
+        return r
 
 
 @dataclass(frozen=True, slots=True)
@@ -167,8 +189,8 @@ BUILTINS: Mapping[str, Builtin] = {
     "move_to": Builtin(lambda k: lambda c: k.move),
     "shelf_search": Builtin(lambda k: k.search_for, {"located": False}),
     "shelf_approach": Builtin(lambda k: k.approach_for),
-    "pick_out": Builtin(lambda k: lambda c: k.pick),
-    "release": Builtin(lambda k: lambda c: k.release),
+    "pick_out": Builtin(lambda k: k.pick_for),
+    "release": Builtin(lambda k: k.release_for),
     "dock": Builtin(lambda k: lambda c: k.dock),
     "pass_door": Builtin(lambda k: lambda c: k.pass_door),
 }

@@ -157,7 +157,8 @@ class SimMission:
         self.restore_tolerance = restore_tolerance or RestoreTolerance()
         self.progress = progress
         self.world_map = known_map(world)
-        self.kit = Kit(self.io, self.world_map, world, keep_views)
+        self.kit = Kit(self.io, self.world_map, world, keep_views,
+                       tuple((p, b, s) for p, b, s, _ in bound.binding.objects))
         self.move = self.kit.move
         self.injector = Injector(lambda: self.robot.time, forced, pattern)
         self.measures: list[StepMeasure] = []

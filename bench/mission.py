@@ -3,8 +3,8 @@ CPU second, time per primitive, rendering included (the overview recording and t
 
     MUJOCO_GL=egl python bench/mission.py [MISSION ...] [--seed S] [--no-record]
 
-Default missions: ``book_fetch`` and every ``examples/*/*.yaml`` with a binding beside it
-(issue 13); each runs through its binding, exactly as ``aprim run`` does.
+Default missions: every bundled mission that proves and every ``examples/*/*.yaml``, each with
+a binding beside it (issue 13); each runs through its binding, exactly as ``aprim run`` does.
 
 Baseline in the same run: the physics alone — the same number of simulated seconds of
 ``MujocoRobot.step`` with the robot standing (books asleep) — so the ratio says what the
@@ -44,8 +44,13 @@ def _cpu() -> float:
 
 
 def shipped() -> list[str]:
-    """book_fetch and every example mission with a binding beside it."""
-    found = ["book_fetch"]
+    """Every bundled mission that proves and every example, each with a binding beside it."""
+    from proofs import check
+    from spec.bundled import bundled_missions
+
+    found = [name for name, path in sorted(bundled_missions().items())
+             if path.with_name(f"{name}.binding.yaml").exists()
+             and check(load_mission(path)).all_proved]
     for p in sorted((ROOT / "examples").glob("*/*.yaml")):
         if not p.name.endswith(".binding.yaml") and p.with_name(
                 p.name[:-5] + ".binding.yaml").exists():

@@ -28,7 +28,7 @@ from sim.world import (
     to_world,
 )
 
-__all__ = ["CatalogueEntry", "known_map", "target_entry"]
+__all__ = ["CatalogueEntry", "catalogue_entry", "known_map", "target_entry"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,5 +87,10 @@ def known_map(world: World) -> WorldMap:
 
 def target_entry(world: World) -> CatalogueEntry:
     """The catalogue entry of the book the mission must fetch."""
-    b = world.book(world.target)
+    return catalogue_entry(world, world.target)
+
+
+def catalogue_entry(world: World, book_id: str) -> CatalogueEntry:
+    """The catalogue entry of any book of the world (KeyError if it has none)."""
+    b = world.book(book_id)
     return CatalogueEntry(b.id, b.title, b.thickness, b.height, catalogue_image(b), PX_PER_M)
