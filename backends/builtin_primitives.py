@@ -97,7 +97,8 @@ class Kit:
     def pass_door(self) -> PassDoor:
         """PASS_DOOR over the world's hinged doors (where they are: what the map says)."""
         return PassDoor(self.robot, {d.name: DoorPassage(d.name, d.front(), d.back())
-                                     for d in self._world.hinged_doors})
+                                     for d in self._world.hinged_doors},
+                        self.world_map.landmarks)
 
     def book_for(self, call: Call) -> str:
         """The book ``call`` is about: the binding's ``objects`` by param, else the target."""

@@ -23,11 +23,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from primitives.base import ActionPrimitive, Call, Status
-from primitives.navigation.landmarks import MarkerDetector
+from primitives.navigation.landmarks import MarkerDetector, MarkerSighting
 from primitives.robot import Robot
 from primitives.world_map import Landmark, Pose2D
 
-__all__ = ["Dock", "DockConfig", "DockTarget"]
+__all__ = ["Dock", "DockConfig", "DockTarget", "position_fix"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,6 +56,18 @@ class DockConfig:
 
 def _wrap(a: float) -> float:
     return math.atan2(math.sin(a), math.cos(a))
+
+
+def position_fix(p: Pose2D, sight: MarkerSighting, offset: tuple[float, float]
+                 ) -> tuple[float, float]:
+    """The base position that a marker sighting (range and bearing from the camera at
+    ``offset`` in the base frame) implies, with the heading of ``p``."""
+    lm = sight.landmark
+    ox, oy = offset
+    r, b = sight.observation.range, sight.observation.bearing
+    c, s = math.cos(p.yaw), math.sin(p.yaw)
+    return (lm.x - r * math.cos(p.yaw + b) - (c * ox - s * oy),
+            lm.y - r * math.sin(p.yaw + b) - (s * ox + c * oy))
 
 
 class Dock(ActionPrimitive):
@@ -145,11 +157,7 @@ class Dock(ActionPrimitive):
             if sight.landmark.marker_id != lm.marker_id:
                 continue
             p = self.robot.odometry()
-            ox, oy = self.detector.sensor_offset
-            r, b = sight.observation.range, sight.observation.bearing
-            c, s = math.cos(p.yaw), math.sin(p.yaw)
-            fx = lm.x - r * math.cos(p.yaw + b) - (c * ox - s * oy)
-            fy = lm.y - r * math.sin(p.yaw + b) - (s * ox + c * oy)
+            fx, fy = position_fix(p, sight, self.detector.sensor_offset)
             k = self.cfg.fix_gain
             self.robot.reset_odometry(Pose2D(p.x + k * (fx - p.x), p.y + k * (fy - p.y), p.yaw))
             self.fixes += 1

@@ -3,7 +3,8 @@
 The door opens away from the robot and is held shut by a spring; nothing opens it but the base
 pushing the panel. From ``front`` (MOVE_TO's job) the primitive drives the straight line to
 ``back`` at ``speed`` under linear feedback on the odometry error across the line and in
-heading (the holonomic base corrects sideways as the swinging panel pushes it), and succeeds
+heading (the holonomic base corrects sideways as the swinging panel pushes it), the position
+re-fixed on every map landmark the base camera shows (the wheels slip as they push), and succeeds
 within ``tolerance_m`` of ``back``. It watches its progress: a door that does not give (locked,
 blocked) stalls the base — less than ``stall_m`` along the line in ``stall_s`` — and is a Fail,
 as is ``timeout_s``; the restore backs out along the same line to the start estimate (the
@@ -13,12 +14,14 @@ spring closes the door behind it). Give up: the restore does not get back.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from primitives.base import ActionPrimitive, Call, Status
+from primitives.navigation.dock import position_fix
+from primitives.navigation.landmarks import MarkerDetector
 from primitives.robot import Robot
-from primitives.world_map import Pose2D
+from primitives.world_map import Landmark, Pose2D
 
 __all__ = ["DoorPassage", "PassDoor", "PassDoorConfig"]
 
@@ -39,6 +42,8 @@ class PassDoorConfig:
     stall_m: float = 0.02
     stall_s: float = 3.0
     timeout_s: float = 30.0
+    look_every: int = 5          # ticks between base-camera frames looked at (10 Hz)
+    fix_gain: float = 0.3        # how much of a marker's position fix is taken
 
 
 def _wrap(a: float) -> float:
@@ -49,11 +54,15 @@ class PassDoor(ActionPrimitive):
     """PASS_DOOR(param): ``param`` names the door (case-insensitive) among ``doors``."""
 
     def __init__(self, robot: Robot, doors: Mapping[str, DoorPassage],
+                 landmarks: Sequence[Landmark] = (),
                  config: PassDoorConfig | None = None) -> None:
         self.robot = robot
         self.doors = dict(doors)
         self.cfg = config or PassDoorConfig()
+        self.detector = MarkerDetector(landmarks, robot.description) if landmarks else None
         self.message = ""
+        self.ticks = 0
+        self.fixes = 0
 
     def start(self, call: Call) -> None:
         name = (call.param or "").lower()
@@ -73,9 +82,24 @@ class PassDoor(ActionPrimitive):
         n = math.hypot(ux, uy)
         return ((p.x - a.x) * ux + (p.y - a.y) * uy) / n
 
+    def _look(self) -> None:
+        """Fix the position estimate on any map landmark this frame shows (the wheels slip
+        while they push the door: odometry alone drifts by centimetres per metre)."""
+        if self.detector is None:
+            return
+        for sight in self.detector.detect(self.robot.camera_image("base")):
+            p = self.robot.odometry()
+            fx, fy = position_fix(p, sight, self.detector.sensor_offset)
+            k = self.cfg.fix_gain
+            self.robot.reset_odometry(Pose2D(p.x + k * (fx - p.x), p.y + k * (fy - p.y), p.yaw))
+            self.fixes += 1
+
     def _drive(self, a: Pose2D, b: Pose2D, forward: bool) -> bool:
         """One tick along the line a→b (towards b); True within tolerance of b."""
         cfg = self.cfg
+        self.ticks += 1
+        if self.ticks % cfg.look_every == 0:
+            self._look()
         p = self.robot.odometry()
         line_yaw = math.atan2(b.y - a.y, b.x - a.x)
         c, s = math.cos(line_yaw), math.sin(line_yaw)
@@ -99,7 +123,7 @@ class PassDoor(ActionPrimitive):
 
     def step(self) -> Status:
         if self._drive(self.door.front, self.door.back, True):
-            self.message = f"through {self.door.name}"
+            self.message = f"through {self.door.name} ({self.fixes} marker fixes)"
             return Status.SUCCESS
         return Status.RUNNING
 

@@ -53,3 +53,17 @@ def test_a_20_run_sim_campaign_of_the_plug_in_mission() -> None:
     lo, hi = result.goal_interval
     assert 0.0 <= lo <= result.goal_rate <= hi <= 1.0 and result.predicted_goal is not None
     assert "GOAL rate" in text and "the table predicts" in text
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["dock_charge", "deliver_through_door"])
+def test_a_sim_campaign_of_a_shipped_mission(name: str) -> None:
+    """8 runs each here to keep the slow tier's budget (docs/mission.md has the 20-run
+    campaigns, same seed, run with ``aprim campaign NAME --backend sim --runs 20``)."""
+    result = aprim.campaign(name, runs=8, seed=3)
+    print(result.summary_text())
+    for r in result.runs:
+        assert r.status in ("goal", "giveup"), (r.index, r.status, r.reason, r.faults)
+        assert r.conformant and r.restored_ok, (r.index, r.reason, r.restores)
+    assert result.violations == 0 and not result.failures
+    assert result.predicted_goal is not None
