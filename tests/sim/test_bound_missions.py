@@ -67,3 +67,20 @@ def test_a_sim_campaign_of_a_shipped_mission(name: str) -> None:
         assert r.conformant and r.restored_ok, (r.index, r.reason, r.restores)
     assert result.violations == 0 and not result.failures
     assert result.predicted_goal is not None
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "done"), [
+    ("fetch_two", "on_surface(object=target, surface=desk) and on_surface(object=c09, "
+                  "surface=desk)): True"),
+    ("deliver_through_door", ""),
+])
+def test_aprim_run_of_a_shipped_mission_by_name(tmp_path: Path, name: str, done: str) -> None:
+    env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "MUJOCO_GL": "egl"}
+    out = tmp_path / "run"
+    run = subprocess.run([sys.executable, "-m", "aprim", "run", name, "--out", str(out)],
+                         capture_output=True, text=True, cwd=tmp_path, env=env, timeout=900)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert run.stdout.startswith("goal:") and "the run is a path of the model" in run.stdout
+    assert done in run.stdout
+    assert (out / "report.html").stat().st_size > 1000
