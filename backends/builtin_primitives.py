@@ -40,6 +40,7 @@ from primitives.manipulation.motion_player import BookEstimate
 from primitives.manipulation.pick_out import PickOut, estimate_ahead
 from primitives.manipulation.release import Release
 from primitives.navigation.dock import Dock, DockTarget
+from primitives.navigation.map_geometry import MapGeometry
 from primitives.navigation.move_params import footprint_radius
 from primitives.navigation.move_targets import MoveTargets
 from primitives.navigation.move_to import MoveTo
@@ -98,7 +99,7 @@ class Kit:
         """PASS_DOOR over the world's hinged doors (where they are: what the map says)."""
         return PassDoor(self.robot, {d.name: DoorPassage(d.name, d.front(), d.back())
                                      for d in self._world.hinged_doors},
-                        self.world_map.landmarks)
+                        self.world_map.landmarks, MapGeometry.from_map(self.world_map))
 
     def book_for(self, call: Call) -> str:
         """The book ``call`` is about: the binding's ``objects`` by param, else the target."""

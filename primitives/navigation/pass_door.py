@@ -3,8 +3,9 @@
 The door opens away from the robot and is held shut by a spring; nothing opens it but the base
 pushing the panel. From ``front`` (MOVE_TO's job) the primitive drives the straight line to
 ``back`` at ``speed`` under linear feedback on the odometry error across the line and in
-heading (the holonomic base corrects sideways as the swinging panel pushes it), the position
-re-fixed on every map landmark the base camera shows (the wheels slip as they push), and succeeds
+heading (the holonomic base corrects sideways as the swinging panel pushes it), the heading
+re-fixed on the room's walls in the range scan and the position on every map landmark the base
+camera shows (the wheels slip as they push, and a slipping mecanum base turns), and succeeds
 within ``tolerance_m`` of ``back``. It watches its progress: a door that does not give (locked,
 blocked) stalls the base — less than ``stall_m`` along the line in ``stall_s`` — and is a Fail,
 as is ``timeout_s``; the restore backs out along the same line to the start estimate (the
@@ -20,6 +21,8 @@ from dataclasses import dataclass
 from primitives.base import ActionPrimitive, Call, Status
 from primitives.navigation.dock import position_fix
 from primitives.navigation.landmarks import MarkerDetector
+from primitives.navigation.map_geometry import MapGeometry
+from primitives.navigation.wall_heading import wall_heading
 from primitives.robot import Robot
 from primitives.world_map import Landmark, Pose2D
 
@@ -54,12 +57,13 @@ class PassDoor(ActionPrimitive):
     """PASS_DOOR(param): ``param`` names the door (case-insensitive) among ``doors``."""
 
     def __init__(self, robot: Robot, doors: Mapping[str, DoorPassage],
-                 landmarks: Sequence[Landmark] = (),
+                 landmarks: Sequence[Landmark] = (), geometry: MapGeometry | None = None,
                  config: PassDoorConfig | None = None) -> None:
         self.robot = robot
         self.doors = dict(doors)
         self.cfg = config or PassDoorConfig()
         self.detector = MarkerDetector(landmarks, robot.description) if landmarks else None
+        self.geometry = geometry
         self.message = ""
         self.ticks = 0
         self.fixes = 0
@@ -85,6 +89,13 @@ class PassDoor(ActionPrimitive):
     def _look(self) -> None:
         """Fix the position estimate on any map landmark this frame shows (the wheels slip
         while they push the door: odometry alone drifts by centimetres per metre)."""
+        if self.geometry is not None:  # the heading first: a marker fix leans on it
+            p = self.robot.odometry()
+            scan = self.robot.range_scan()
+            wall = wall_heading(scan.angles, scan.ranges, p, self.geometry)
+            if wall is not None:
+                yaw = p.yaw + 0.5 * _wrap(wall[0] - p.yaw)
+                self.robot.reset_odometry(Pose2D(p.x, p.y, yaw))
         if self.detector is None:
             return
         for sight in self.detector.detect(self.robot.camera_image("base")):
