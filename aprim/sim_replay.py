@@ -4,7 +4,7 @@ simulated time), as the abstract replay does.
 
 What it cannot replay it says in one located line (exit 2): a world that is not the shipped
 one it names nor the file it was read from, a mission file that changed, a header without a
-fault plan. A composition root like :mod:`aprim.sim_run`: the planner never imports ``sim``.
+fault plan. The mission runs with its own binding (the one beside it, or the default). A composition root like :mod:`aprim.sim_run`: the planner never imports ``sim``.
 """
 
 from __future__ import annotations
@@ -21,6 +21,8 @@ __all__ = ["replay_sim"]
 def replay_sim(trace_path: str | Path) -> ReplayResult:
     """Re-run a ``backend: sim`` trace in MuJoCo and compare it step by step."""
     from aprim.sim_run import run_in_sim
+    from backends.binding import load_binding
+    from backends.bound import bind, find_binding
     from planner.executor import Executor
     from planner.verification import Verification
     from sim.fault_file import check_against_world, sim_faults_from_json
@@ -44,6 +46,7 @@ def replay_sim(trace_path: str | Path) -> ReplayResult:
     if world.name != plan["world"]:
         raise SpecError(head, "header.fault_plan.world", f"the trace ran world "
                         f"{plan['world']!r}; {ref} is now world {world.name!r}")
+    bound = bind(mission, world, load_binding(find_binding(mission, None)))  # its own binding
     faults = sim_faults_from_json(plan, head)
     check_against_world(faults, world)
     pattern = None
@@ -52,6 +55,6 @@ def replay_sim(trace_path: str | Path) -> ReplayResult:
         pattern = ForcedPattern(tuple(p.get("outcomes", ())), p.get("loop_start"))
     verification = Verification(True, h["verified"], "replay of a recorded run")
     ex = Executor(mission, verification=verification, step_limit=h["step_limit"])
-    run = run_in_sim(mission, world, seed=h["seed"], faults=faults, pattern=pattern,
-                     executor=ex)
+    run = run_in_sim(mission, world, binding=bound, seed=h["seed"], faults=faults,
+                     pattern=pattern, executor=ex)
     return compare_to_trace(trace, mission, run.result, None)

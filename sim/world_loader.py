@@ -17,7 +17,9 @@ from sim.world import (
     BOARD_THICKNESS,
     BookSpec,
     DeskSpec,
+    DockSpec,
     DoorSpec,
+    HingedDoorSpec,
     LandmarkSpec,
     ObstacleSpec,
     Pattern,
@@ -283,12 +285,71 @@ def _build(node: YNode, source: Path) -> World:
             raise SpecError(f.loc_of("name").loc, f.sub("name"),
                             f"a second obstacle named {o.name!r}")
         seen_names.add(o.name)
+    places = _places(top, room, desk.name, tuple(s.name for s in shelves))
+    docks = _docks(top, {lm.name for lm in landmarks}, {n for n, _ in places})
+    hinged = _hinged_doors(top, room, {n for n, _ in places} | {d.name for d in docks})
     top.finish()
 
     world = World(name, source, room, doors, start, desk, tuple(shelves), tuple(catalogue),
-                  target, tuple(landmarks), obstacles, book_gap, seed)
+                  target, tuple(landmarks), obstacles, book_gap, seed, places=places,
+                  docks=docks, hinged_doors=hinged)
     _check_layout(world, top)
     return world
+
+
+def _places(top: Fields, room: RoomSpec, desk: str, shelves: tuple[str, ...]
+            ) -> tuple[tuple[str, Pose2D], ...]:
+    """``places:``: named robot poses a binding's ``robot_place`` may use (issue 13)."""
+    taken = {"start", "desk", "shelves", desk, *shelves}
+    out: list[tuple[str, Pose2D]] = []
+    for f, _ in _items(top, "places", False):
+        name = f.text("name")
+        if name in taken:
+            raise SpecError(f.loc_of("name").loc, f.sub("name"),
+                            f"place name {name!r} is already a place of this world")
+        taken.add(name)
+        x = f.num("x", lo=room.xmin, hi=room.xmax)
+        y = f.num("y", lo=room.ymin, hi=room.ymax)
+        yaw = f.num("yaw", 0.0, lo=-2 * math.pi, hi=2 * math.pi)
+        f.finish()
+        out.append((name, Pose2D(x, y, yaw)))
+    return tuple(out)
+
+
+def _docks(top: Fields, landmarks: set[str], places: set[str]) -> tuple[DockSpec, ...]:
+    """``docks:``: a floor plate in front of a landmark, facing it (issue 13)."""
+    out: list[DockSpec] = []
+    for f, _ in _items(top, "docks", False):
+        name = f.text("name")
+        if name in places or any(d.name == name for d in out):
+            raise SpecError(f.loc_of("name").loc, f.sub("name"), f"duplicate place {name!r}")
+        lm = f.text("landmark")
+        if lm not in landmarks:
+            raise SpecError(f.loc_of("landmark").loc, f.sub("landmark"),
+                            f"no landmark {lm!r} in this world")
+        out.append(DockSpec(name, lm, f.num("distance", lo=0.5, hi=5.0)))
+        f.finish()
+    return tuple(out)
+
+
+def _hinged_doors(top: Fields, room: RoomSpec, taken: set[str]) -> tuple[HingedDoorSpec, ...]:
+    """``hinged_doors:``: a panel on a hinge joint with a closing spring (issue 13)."""
+    out: list[HingedDoorSpec] = []
+    for f, _ in _items(top, "hinged_doors", False):
+        name = f.text("name")
+        for n in (name, f"{name}_front", f"{name}_back"):
+            if n in taken:
+                raise SpecError(f.loc_of("name").loc, f.sub("name"), f"duplicate place {n!r}")
+        taken.update((name, f"{name}_front", f"{name}_back"))
+        d = HingedDoorSpec(
+            name, f.num("x", lo=room.xmin, hi=room.xmax), f.num("y", lo=room.ymin, hi=room.ymax),
+            f.num("yaw", 0.0, lo=-2 * math.pi, hi=2 * math.pi), f.num("width", lo=0.7, hi=2.0),
+            f.text("hinge", "left", choices=("left", "right")),  # type: ignore[arg-type]
+            f.num("stiffness", 2.0, lo=0.0, hi=50.0), f.num("damping", 1.0, lo=0.0, hi=50.0),
+            f.num("approach", 0.9, lo=0.5, hi=3.0), f.flag("locked", False))
+        f.finish()
+        out.append(d)
+    return tuple(out)
 
 
 def _check_rows(f: Fields, shelf: ShelfSpec, by_id: dict[str, BookSpec], placed: set[str],
