@@ -25,6 +25,7 @@ __all__ = [
     "positive_int",
     "progress_bar",
     "seed",
+    "workers_count",
     "write_atomic_bytes",
 ]
 
@@ -67,6 +68,16 @@ def int_at_least(low: int, what: str) -> Callable[[str], int]:
 
 
 positive_int = int_at_least(1, "must be at least 1")
+MAX_WORKERS = 64  # more processes than this only thrash a machine (each holds a mission)
+
+
+def workers_count(text: str) -> int:
+    value = positive_int(text)
+    if value > MAX_WORKERS:
+        raise argparse.ArgumentTypeError(f"at most {MAX_WORKERS} worker processes: {text!r}")
+    return value
+
+
 seed = int_at_least(0, "a seed is not negative")
 
 
@@ -98,16 +109,10 @@ def progress_bar(total: int) -> Callable[[int, int], None] | None:
     return show
 
 
-def write_atomic_bytes(path: Path, data: bytes) -> None:
-    import os
-    import tempfile
+def write_atomic_bytes(path: Path, data: bytes, *, flag: str = "--out") -> None:
+    """Write ``data`` to ``path`` through a temporary sibling and a rename (mode by umask);
+    a directory, or a folder that cannot be written, is a located SpecError naming ``path``."""
+    from aprim.output_dir import claim_output_file, staged_file
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with staged_file(claim_output_file(path, flag=flag)) as tmp:
+        tmp.write_bytes(data)
