@@ -9,7 +9,7 @@ export MUJOCO_GL ?= egl
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test,dev,ray,crosscheck]'
+	$(PY) -m pip install --quiet -e '.[test,dev,ray,crosscheck,browser]'
 	touch $@
 
 demo: $(VENV)/.installed

@@ -73,7 +73,7 @@ def add_run(sub: Subparsers) -> None:
     p = sub.add_parser("run", help="check, plan and execute a mission (in MuJoCo by default)",
                        description="Check the mission, then run it with the decision program. "
                        "--backend sim (default) executes every primitive in MuJoCo and writes "
-                       "OUT/trace.jsonl, check.json, map.png, hand-camera frames, run.gif and "
+                       "OUT/trace.jsonl, check.json, map.png, hand-camera frames, run.mp4 and "
                        "report.html; --backend abstract runs contract-faithful primitives under "
                        "a planner fault plan and writes the trace.")
     p.add_argument("mission", nargs="?", default=None,

@@ -87,7 +87,7 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
                    conf: Conformance, status: str, truth: dict[str, Any]) -> Path:
     import json
 
-    from sim.run_media import write_run_media
+    from sim.run_media import StepMark, write_run_media
 
     out.mkdir(parents=True, exist_ok=True)
     plan = sim_faults_to_json(f)
@@ -100,7 +100,13 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
     write_trace(out / "trace.jsonl", header, ex.mission, result)
     if check is not None:
         write_atomic(out / "check.json", json.dumps(check, indent=2) + "\n")
-    media = write_run_media(sm, out)
+    marks, clock = [], 0.0
+    for rec in result.records:
+        start = float(rec.notes.get("sim_start", clock)) if rec.notes else clock
+        label = rec.primitive + (f"({rec.param})" if rec.param else "")
+        marks.append(StepMark(rec.index, rec.row, label, start, start + max(rec.sim_time, 0.0)))
+        clock = start + max(rec.sim_time, 0.0)
+    media = write_run_media(sm, out, marks=marks)
     summary = {"status": status, "executor_status": result.status.value,
                "conformance": {"ok": conf.ok, "summary": conf.summary()}, "truth": truth,
                "sim_seconds": sm.sim_time(), "world": sm.world.name,
@@ -126,9 +132,12 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
     forced = sm.injector.forced
     if forced:
         notes.append("forced: " + ", ".join(f"run {k} {o} at {t:.1f} s" for k, o, t in forced))
+    first_plan = None if result.plan is None else tuple(result.plan.rows)
     return write_run_report(out, ReportInputs(check=check, pictures=media.pictures,
                                               frames=media.frames, video=media.video,
-                                              notes=tuple(notes), status=status))
+                                              notes=tuple(notes), status=status,
+                                              timing=media.timing, mission=ex.mission,
+                                              plan=first_plan))
 
 
 # ------------------------------------------------------------------ the command line's side

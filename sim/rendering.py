@@ -28,8 +28,10 @@ class CameraRenderer:
         self._option.sitegroup[:] = 0
         self.width, self.height = width, height
 
-    def render(self, data: mujoco.MjData, camera: str | int) -> npt.NDArray[np.uint8]:
-        """An RGB frame (H×W×3 uint8) from ``camera`` for the current state of ``data``."""
+    def render(self, data: mujoco.MjData,
+               camera: str | int | mujoco.MjvCamera) -> npt.NDArray[np.uint8]:
+        """An RGB frame (H×W×3 uint8) from ``camera`` (a model camera's name or id, or a free
+        :class:`mujoco.MjvCamera`) for the current state of ``data``."""
         self._renderer.update_scene(data, camera, self._option)
         # update_scene rebuilds the scene but keeps its flags; make sure of it anyway.
         return np.asarray(self._renderer.render(), dtype=np.uint8).copy()

@@ -55,7 +55,7 @@ def test_aprim_run_without_arguments_fetches_the_book(tmp_path: Path) -> None:
     assert run["conformance"]["ok"] is True
     assert "book on the desk: True" in done.stdout
     html = (out / "report.html").read_text()
-    for name in ("map.png", "hand_01_shelf_a.png", "hand_03_shelf_b.png", "run.gif"):
+    for name in ("map.png", "hand_01_shelf_a.png", "hand_03_shelf_b.png", "template.png", "run.mp4"):
         assert (out / name).stat().st_size > 1000, name
         assert f"src='{name}'" in html, name
     assert "PROVED" in html and "SEARCH" in html and "RELEASE" in html
