@@ -83,19 +83,13 @@ def keep_list(text: str) -> tuple[int, ...]:
     return out
 
 
-def progress_bar(total: int) -> Callable[[int, int], None] | None:
-    if not sys.stderr.isatty():
-        return None
+def progress_bar(total: int, what: str = "campaign",
+                 quiet: bool = False) -> Callable[[int, int], None] | None:
+    """Progress on stderr: a bar with rate and time left on a terminal, a plain line every
+    few seconds otherwise, nothing with ``quiet`` (:mod:`aprim.progress`)."""
+    from aprim.progress import progress_reporter
 
-    def show(done: int, _total: int) -> None:
-        width = 40
-        filled = int(width * done / max(total, 1))
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
-        if done >= total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-    return show
+    return progress_reporter(total, what, quiet=quiet)
 
 
 def write_atomic_bytes(path: Path, data: bytes) -> None:

@@ -7,7 +7,10 @@ this module checks which flags go with which backend and prints or writes the re
 from __future__ import annotations
 
 import argparse
+import json
+import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from aprim.cli_support import (
     EXIT_OK,
@@ -22,7 +25,21 @@ from aprim.cli_support import (
 )
 from spec.errors import Location, SpecError
 
+if TYPE_CHECKING:
+    from planner.world_summary import WorldCampaignResult
+    from spec.model import Mission
+
 __all__ = ["add_campaign"]
+
+
+def _out_dir(out: str | None) -> Path | None:
+    """``--out DIR``: checked before any run starts (a file there is refused, not replaced)."""
+    if out is None:
+        return None
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise SpecError(Location("<arguments>"), "--out", f"{path} exists and is not a directory")
+    return path
 
 
 def _cmd_campaign(args: argparse.Namespace) -> int:
@@ -51,10 +68,21 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         if args.trace:
             print(f"trace written to {args.trace}")
         return EXIT_OK if r.ok else EXIT_REFUTED
+    if args.reports:
+        raise SpecError(Location("<arguments>"), "--reports", "only with --backend sim (an "
+                        "abstract run has no recording; its table and edges are in campaign.html)")
+    out = _out_dir(args.out)
     result = run_campaign(mission, args.runs, seed=args.seed, workers=args.workers,
                           backend=args.backend, engine=args.engine, fault_plan=plan,
                           unverified=args.unverified, step_limit=args.step_limit,
-                          progress=progress_bar(args.runs))
+                          progress=progress_bar(args.runs, "campaign"))
+    if out is not None:
+        from planner.campaign_report import abstract_edge_counts, write_campaign_report
+
+        summary = result.to_dict()
+        write_atomic_bytes(out / "campaign.json", (json.dumps(summary, indent=2) + "\n").encode())
+        page = write_campaign_report(out, summary, mission, abstract_edge_counts(summary))
+        print(f"campaign report: {page}", file=sys.stderr)
     if args.junit:
         write_atomic_bytes(Path(args.junit), result.to_junit().encode())
     if args.json:
@@ -82,18 +110,36 @@ def _campaign_sim(args: argparse.Namespace) -> int:
     if not v.allowed:
         print(f"campaign refused: {v.reason}")
         return v.exit_code
+    out = _out_dir(args.out)
     if args.run_index is not None:
         r = replay_run(mission, world, args.seed, args.run_index, args.keep_faults, v,
-                       args.step_limit)
-        print(f"run {r.index} (seed {r.seed}, world {r.world}): {r.status}: {r.reason}")
-        print(f"faults kept: {[r.faults[k] for k in (r.kept or range(len(r.faults)))]}")
+                       args.step_limit, out=out)
+        kept = [r.faults[k] for k in (r.kept if r.kept is not None else range(len(r.faults)))]
+        if args.json:
+            print(json.dumps({"run": r.index, "seed": r.seed, "world": r.world,
+                              "status": r.status, "reason": r.reason, "clean": r.clean,
+                              "steps": r.steps, "sim_seconds": r.sim_seconds,
+                              "faults_kept": kept,
+                              "out": None if out is None else str(out)}, indent=2))
+        else:
+            print(f"run {r.index} (seed {r.seed}, world {r.world}): {r.status}: {r.reason} "
+                  f"({r.steps} steps, {r.sim_seconds:.1f} s simulated)")
+            print(f"faults kept ({len(kept)} of {len(r.faults)}):"
+                  + ("" if kept else " none"))
+            for k, item in zip(r.kept if r.kept is not None else range(len(r.faults)), kept):
+                print(f"  {k}: " + ", ".join(f"{key} {val}" for key, val in item.items()))
+            if out is not None:
+                print(f"report: {out / 'report.html'}")
         return 0 if r.clean else 1
     hint = (f"aprim campaign {mission.source} --backend sim --seed {args.seed}"
             + (f" --world {args.world}" if args.world else ""))
     result = run_sim_campaign(mission, world, args.runs, args.seed, verification=v,
                               workers=args.workers, engine=args.engine,
-                              step_limit=args.step_limit, progress=progress_bar(args.runs),
-                              replay_hint=hint)
+                              step_limit=args.step_limit,
+                              progress=progress_bar(args.runs, "sim campaign"),
+                              replay_hint=hint, out=out, reports=args.reports)
+    if out is not None:
+        _write_sim_pages(out, result, mission, args.reports)
     if args.rates_out:
         text = result.rates.rates_yaml(mission.name, f"measured by: {hint} --runs {args.runs}")
         write_atomic_bytes(Path(args.rates_out), text.encode())
@@ -105,6 +151,24 @@ def _campaign_sim(args: argparse.Namespace) -> int:
             print(f"measured outcome rates written to {args.rates_out} "
                   f"(aprim analyze {mission.source} --rates {args.rates_out})")
     return result.exit_code()
+
+
+def _write_sim_pages(out: Path, result: WorldCampaignResult, mission: Mission,
+                     reports: bool) -> None:
+    from planner.campaign_report import CampaignRunLink, trace_counts, write_campaign_report
+
+    links = []
+    for r in result.runs:
+        rel = f"runs/run-{r.index:04d}"
+        if (out / rel / "trace.jsonl").is_file():
+            report = f"{rel}/report.html" if reports and (out / rel / "report.html").is_file() \
+                else None
+            links.append(CampaignRunLink(r.index, f"{rel}/trace.jsonl", report))
+    summary = result.to_dict()
+    write_atomic_bytes(out / "campaign.json", (json.dumps(summary, indent=2) + "\n").encode())
+    page = write_campaign_report(out, summary, mission, trace_counts(out, links), links)
+    print(f"campaign report: {page} ({len(links)} run traces under {out / 'runs'})",
+          file=sys.stderr)
 
 
 def add_campaign(sub: Subparsers) -> None:
@@ -136,6 +200,14 @@ def add_campaign(sub: Subparsers) -> None:
     p.add_argument("--trace", metavar="FILE", help="with --replay-schedule: write the trace here")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--junit", metavar="FILE", help="also write a JUnit XML report")
+    p.add_argument("--out", metavar="DIR",
+                   help="write campaign.json and campaign.html (outcomes, GOAL rate beside the "
+                   "Markov prediction, edge coverage on the table, shrunk violations) into DIR; "
+                   "sim: also every run's trace under DIR/runs/; with --run-index: that run's "
+                   "whole run directory (trace, video, report.html)")
+    p.add_argument("--reports", action="store_true",
+                   help="sim, with --out: keep every run's recording and report.html too "
+                   "(slower: each run renders its video)")
     p.add_argument("--rates-out", metavar="FILE",
                    help="sim: write the measured outcome rates and durations as a rates file "
                    "for 'aprim analyze --rates'")

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 from planner.calibration import estimate_rates, predicted_goal_rate
 from planner.executor import Executor
@@ -35,6 +36,16 @@ class SimCampaignRun:
     verification: Verification
     step_limit: int
     ranges: CampaignFaultRanges = CampaignFaultRanges()
+    #: where to keep each run (``OUT/runs/run-<index>/trace.jsonl``; with ``reports`` the whole
+    #: run directory with its report.html and video); None keeps nothing. Shrinking re-runs
+    #: (``keep`` given) are never written.
+    out: str | None = None
+    reports: bool = False
+    #: write this one run's whole directory here, whatever ``keep`` (``--run-index --out``)
+    single_out: str | None = None
+
+    def run_dir(self, index: int) -> Path | None:
+        return None if self.out is None else Path(self.out) / "runs" / f"run-{index:04d}"
 
     def __call__(self, index: int, seed: int, keep: tuple[int, ...] | None = None) -> WorldRun:
         from aprim.sim_run import run_in_sim
@@ -43,9 +54,15 @@ class SimCampaignRun:
         used = items if keep is None else tuple(items[k] for k in keep)
         ex = Executor(self.mission, verification=self.verification, step_limit=self.step_limit)
         t0 = time.perf_counter()
+        where = self.run_dir(index) if keep is None else None
+        full = where if self.reports else None
+        if self.single_out is not None:
+            where = full = Path(self.single_out)
+        trace = where / "trace.jsonl" if where is not None and not self.reports else None
         try:
             run = run_in_sim(self.mission, world, seed=seed, faults=faults_of(used), executor=ex,
-                             record_every=None)
+                             record_every=0.4 if full is not None else None, out=full,
+                             trace_out=trace)
         except Exception as exc:  # a crash of the simulation is a failed run, not a campaign
             return WorldRun(index, seed, "error", f"{type(exc).__name__}: {exc}", False, False,
                             0, 0.0, time.perf_counter() - t0,
@@ -66,10 +83,13 @@ def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
                      step_limit: int | None = None, shrink: bool = True,
                      progress: Progress | None = None,
                      ranges: CampaignFaultRanges | None = None,
-                     replay_hint: str = "") -> WorldCampaignResult:
-    """Run ``runs`` simulated missions with random worlds and faults and summarise them."""
+                     replay_hint: str = "", out: Path | None = None,
+                     reports: bool = False) -> WorldCampaignResult:
+    """Run ``runs`` simulated missions with random worlds and faults and summarise them; with
+    ``out``, keep every run's trace (and with ``reports`` its whole run directory) there."""
     limit = step_limit or Executor(mission, verification=verification).step_limit
-    fn = SimCampaignRun(mission, world, verification, limit, ranges or CampaignFaultRanges())
+    fn = SimCampaignRun(mission, world, verification, limit, ranges or CampaignFaultRanges(),
+                        None if out is None else str(out), reports)
     t0 = time.perf_counter()
     results = run_world_runs(fn, runs, seed, workers=workers, engine=engine, progress=progress)
     seconds = time.perf_counter() - t0
@@ -89,10 +109,12 @@ def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
 
 def replay_run(mission: Mission, world: World, seed: int, index: int,
                keep: tuple[int, ...] | None, verification: Verification,
-               step_limit: int | None = None) -> WorldRun:
-    """Campaign run ``index`` of campaign ``seed`` again (optionally with only ``keep``)."""
+               step_limit: int | None = None, out: Path | None = None) -> WorldRun:
+    """Campaign run ``index`` of campaign ``seed`` again (optionally with only ``keep``);
+    with ``out``, write its whole run directory (trace, recording, report.html) there."""
     from planner.campaign_runs import run_seeds
 
     limit = step_limit or Executor(mission, verification=verification).step_limit
-    fn = SimCampaignRun(mission, world, verification, limit)
+    fn = SimCampaignRun(mission, world, verification, limit,
+                        single_out=None if out is None else str(out))
     return fn(index, run_seeds(seed, index, index + 1)[0], keep)

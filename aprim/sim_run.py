@@ -59,8 +59,10 @@ def run_in_sim(mission: Mission, world: World, *, seed: int = 0,
                executor: Executor | None = None, unverified: bool = False,
                step_limit: int | None = None, out: Path | None = None,
                check: dict[str, Any] | None = None, record_every: float | None = 0.4,
-               progress: Callable[[str], None] | None = None) -> SimRun:
-    """Execute ``mission`` once in MuJoCo; with ``out``, write the run directory there."""
+               progress: Callable[[str], None] | None = None,
+               trace_out: Path | None = None) -> SimRun:
+    """Execute ``mission`` once in MuJoCo; with ``out``, write the run directory there; with
+    only ``trace_out``, write just the trace there (what a sim campaign keeps of every run)."""
     f = faults or SimFaults()
     ex = executor or Executor(mission, unverified=unverified, step_limit=step_limit)
     sm = SimMission(world, seed=seed, faults=f.plan, forced=f.forced, pattern=pattern,
@@ -73,6 +75,9 @@ def run_in_sim(mission: Mission, world: World, *, seed: int = 0,
         conf = check_conformance(ex.mission, result, delivered=delivered)
         status = result.status.value if conf.ok else "violation"
         report = None
+        if out is None and trace_out is not None:
+            trace_out.parent.mkdir(parents=True, exist_ok=True)
+            write_trace(trace_out, _header(ex, result, sm, f, pattern), ex.mission, result)
         if out is not None:
             report = _write_run_dir(out, ex, result, sm, f, pattern, check, conf, status,
                                     truth)
@@ -80,6 +85,17 @@ def run_in_sim(mission: Mission, world: World, *, seed: int = 0,
                       report)
     finally:
         sm.close()
+
+
+def _header(ex: Executor, result: RunResult, sm: SimMission, f: SimFaults,
+            pattern: ForcedPattern | None) -> TraceHeader:
+    plan = sim_faults_to_json(f)
+    plan["world"] = sm.world.name
+    if pattern is not None:
+        plan["pattern"] = {"outcomes": list(pattern.outcomes), "loop_start": pattern.loop_start}
+    return TraceHeader.for_run(ex.mission, result, fault_plan=plan, backend="sim",
+                               unverified=not ex.verification.verified,
+                               verification=ex.verification.reason, step_limit=ex.step_limit)
 
 
 def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f: SimFaults,
@@ -90,14 +106,7 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
     from sim.run_media import StepMark, write_run_media
 
     out.mkdir(parents=True, exist_ok=True)
-    plan = sim_faults_to_json(f)
-    plan["world"] = sm.world.name
-    if pattern is not None:
-        plan["pattern"] = {"outcomes": list(pattern.outcomes), "loop_start": pattern.loop_start}
-    header = TraceHeader.for_run(ex.mission, result, fault_plan=plan, backend="sim",
-                                 unverified=not ex.verification.verified,
-                                 verification=ex.verification.reason, step_limit=ex.step_limit)
-    write_trace(out / "trace.jsonl", header, ex.mission, result)
+    write_trace(out / "trace.jsonl", _header(ex, result, sm, f, pattern), ex.mission, result)
     if check is not None:
         write_atomic(out / "check.json", json.dumps(check, indent=2) + "\n")
     marks, clock = [], 0.0

@@ -20,7 +20,7 @@ td, th { border: 1px solid #ccc; padding: 2px 7px; text-align: left; vertical-al
 .trace { font-family: monospace; font-size: 0.85em; color: #444; margin-top: 3px; }
 figure { display: inline-block; margin: 0 1em 1em 0; vertical-align: top; }
 figure.frame img { height: 240px; border: 1px solid #ccc; }
-figcaption { font-size: 0.85em; color: #333; max-width: 440px; }
+figcaption { font-size: 0.85em; color: #333; max-width: 420px; }
 #scrubber { position: sticky; top: 0; background: #fff; z-index: 5; padding: 0.5em 0;
   border-bottom: 1px solid #ddd; display: flex; gap: 1em; align-items: center; }
 #scrub { flex: 1; } #step-label { font-family: monospace; min-width: 32em; }
@@ -51,16 +51,17 @@ svg.table-graph .edge-count.ok { fill: #2e7d32; } svg.table-graph .edge-count.fa
 #row-detail { flex: 0 0 300px; font-size: 0.85em; }
 #row-detail h3 { margin-top: 0; }
 #row-detail code { background: #f3f3f3; padding: 0 3px; }
-#state-panel { min-width: 22em; font-size: 0.85em; }
+#state-panel { width: 330px; font-size: 0.82em; }
+.views > div { min-width: 0; }
 #state-panel .changed { background: #fff3c4; font-weight: bold; }
-.video-box video { width: 660px; max-width: 100%; border: 1px solid #ccc; }
-.map-box { position: relative; display: inline-block; width: 440px; max-width: 100%; }
+.video-box video { width: 600px; max-width: 100%; border: 1px solid #ccc; }
+.map-box { position: relative; display: inline-block; width: 420px; max-width: 100%; }
 .map-box img { width: 100%; border: 1px solid #ccc; display: block; }
 #map-robot { position: absolute; width: 18px; height: 18px; margin: -9px 0 0 -9px;
   border-radius: 50%; background: #ff8f00; border: 2px solid #000; pointer-events: none; }
 #map-robot::after { content: ''; position: absolute; left: 7px; top: -14px; width: 3px;
   height: 16px; background: #000; transform-origin: 1px 23px; }
-.video-box p { max-width: 660px; font-size: 0.85em; }
+.video-box p { max-width: 600px; font-size: 0.85em; }
 svg.timeline text { font-size: 11px; font-family: system-ui, sans-serif; }
 svg.timeline .bar { cursor: pointer; stroke: #fff; stroke-width: 1; }
 svg.timeline .bar.ok { fill: #2e7d32; } svg.timeline .bar.fail { fill: #c62828; }

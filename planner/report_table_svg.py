@@ -15,11 +15,13 @@ from __future__ import annotations
 import html
 from collections import Counter, deque
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 from spec.model import Mission, Row
 
-__all__ = ["EDGE_KINDS", "edge_id", "layout_rows", "table_svg"]
+__all__ = ["EDGE_KINDS", "GraphCounts", "counts_svg", "edge_id", "layout_rows", "step_counts",
+           "table_svg"]
 
 EDGE_KINDS = ("ok", "fail", "exhausted")
 _W, _H = 112, 44          # a row's box
@@ -86,8 +88,37 @@ def _midpoint(d: str) -> tuple[float, float]:
     return ((x0 + 3 * x1 + 3 * x2 + x3) / 8, (y0 + 3 * y1 + 3 * y2 + y3) / 8)
 
 
+def step_counts(steps: Sequence[Mapping[str, Any]]) -> GraphCounts:
+    """Visits, Fails, re-plans and edges taken, counted over trace step records."""
+    taken: Counter[tuple[int, int, str]] = Counter()
+    for s in steps:
+        if s.get("next") is not None:
+            kind = "exhausted" if s.get("exhausted") else str(s.get("outcome"))
+            taken[(int(s["row"]), int(s["next"]), kind)] += 1
+    return GraphCounts(Counter(int(s["row"]) for s in steps),
+                       Counter(int(s["row"]) for s in steps if s.get("outcome") == "fail"),
+                       Counter(int(s["row"]) for s in steps if s.get("replan")), taken)
+
+
+@dataclass(frozen=True, slots=True)
+class GraphCounts:
+    """What is drawn on the table: per row visits, Fails and re-plans; per edge
+    (source, target, kind) how often it was taken."""
+
+    visits: Counter[int]
+    fails: Counter[int]
+    replans: Counter[int]
+    taken: Counter[tuple[int, int, str]]
+
+
 def table_svg(mission: Mission, steps: Sequence[Mapping[str, Any]]) -> str:
     """The table as an inline ``<svg>`` with ``steps`` (trace step records) drawn on it."""
+    return counts_svg(mission, step_counts(steps))
+
+
+def counts_svg(mission: Mission, counts: GraphCounts, what: str = "times") -> str:
+    """The table as an inline ``<svg>`` with ``counts`` drawn on it; ``what`` names the unit
+    in tooltips (``times`` for one run, ``runs`` for a campaign)."""
     place = layout_rows(mission)
     cols = max(c for c, _ in place.values()) + 1
     lanes = max(lane for _, lane in place.values()) + 1
@@ -98,14 +129,7 @@ def table_svg(mission: Mission, steps: Sequence[Mapping[str, Any]]) -> str:
         c, lane = place[rid]
         return (_PAD + _W / 2 + c * _DX, _PAD + 40 + _H / 2 + lane * _DY)
 
-    visits = Counter(int(s["row"]) for s in steps)
-    fails = Counter(int(s["row"]) for s in steps if s.get("outcome") == "fail")
-    replans = Counter(int(s["row"]) for s in steps if s.get("replan"))
-    taken: Counter[tuple[int, int, str]] = Counter()
-    for s in steps:
-        if s.get("next") is not None:
-            kind = "exhausted" if s.get("exhausted") else str(s.get("outcome"))
-            taken[(int(s["row"]), int(s["next"]), kind)] += 1
+    visits, fails, replans, taken = counts.visits, counts.fails, counts.replans, counts.taken
     parts = [f"<svg xmlns='http://www.w3.org/2000/svg' class='table-graph' id='table-graph' "
              f"viewBox='0 0 {width} {height}' width='{width}' height='{height}' role='img' "
              f"aria-label='the transition table of {_e(mission.name)} with the run drawn on it'>",
@@ -127,7 +151,7 @@ def table_svg(mission: Mission, steps: Sequence[Mapping[str, Any]]) -> str:
             parts.append(f"<path class='{cls}' id='{edge_id(r.id, dst, kind)}' d='{d}' "
                          f"style='stroke-width:{width_px:.1f}' marker-end='url(#arrow-{kind})'>"
                          f"<title>row {r.id} {kind} → row {dst}"
-                         f"{f': taken {n}×' if n else ''}</title></path>")
+                         f"{f': taken {n}×' if n else ' (never taken)'}</title></path>")
             if n:
                 mx, my = _midpoint(d)
                 parts.append(f"<text class='edge-count {kind}' x='{mx:.0f}' y='{my - 4:.0f}'>"
@@ -143,7 +167,7 @@ def table_svg(mission: Mission, steps: Sequence[Mapping[str, Any]]) -> str:
         small = label if len(label) <= 16 else label[:15] + "…"
         parts.append(
             f"<g class='{' '.join(classes)}' id='row-{r.id}' data-row='{r.id}' tabindex='0'>"
-            f"<title>row {r.id} ({_e(label)}): visited {visits[r.id]}×, "
+            f"<title>row {r.id} ({_e(label)}): visited {visits[r.id]} {what}, "
             f"{fails[r.id]} Fail(s)</title>"
             f"<rect x='{x - _W / 2:.0f}' y='{y - _H / 2:.0f}' width='{_W}' height='{_H}' rx='6'/>"
             f"<text class='rid' x='{x - _W / 2 + 6:.0f}' y='{y - 6:.0f}'>{r.id}</text>"

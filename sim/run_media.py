@@ -161,9 +161,9 @@ def _label_map(img: npt.NDArray[np.uint8], wm: WorldMap, poses: Sequence[Pose2D]
               ((40, 160, 40), "driven path (true pose), arrows: direction"),
               ((0, 140, 255), "obstacle seen"), ((160, 40, 160), "landmark"),
               ((40, 40, 40), "n: where MOVE_TO leg n ended")]
-    col_w = (w - 150) // 3
+    col_w = (w - 150) // 2
     for k, (colour, name) in enumerate(legend):
-        lx, ly = 150 + col_w * (k % 3), h + 24 + 26 * (k // 3)
+        lx, ly = 150 + col_w * (k % 2), h + 22 + 21 * (k // 2)
         cv2.line(img, (lx, ly - 4), (lx + 22, ly - 4), colour, 3, cv2.LINE_AA)
         _text(img, name, (lx + 28, ly), scale=0.42)
     return img

@@ -49,7 +49,7 @@ def browser() -> Iterator[Any]:
 
 @pytest.fixture
 def browser_page(browser: Any) -> Iterator[tuple[Any, PageLog]]:
-    page = browser.new_page(viewport={"width": 1500, "height": 1250})
+    page = browser.new_page(viewport={"width": 1500, "height": 1300})
     log = PageLog()
     page.on("console", lambda m: log.problems.append(f"console {m.type}: {m.text}")
             if m.type in ("error", "warning") else None)
