@@ -165,6 +165,7 @@ def write_campaign_report(out_dir: Path, summary: Mapping[str, Any], mission: Mi
             f"backend {_e(backend)} &middot; {_e(summary.get('workers', 1))} worker(s) &middot; "
             f"{float(summary.get('seconds', 0.0)):.1f} s wall")
     uncovered = summary.get("uncovered_edges") or []
+    data = json.dumps(summary, allow_nan=False).replace("</", "<\\/")
     unc = (f"<p>Edges no run took: {_e(', '.join(uncovered))}</p>" if uncovered else "")
     page = f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8">
@@ -179,7 +180,7 @@ def write_campaign_report(out_dir: Path, summary: Mapping[str, Any], mission: Mi
 <div class="graph-box">{graph}</div>{unc}
 <h2>Violations, shrunk</h2>{_violations(summary)}
 {_runs(summary, links)}
-<script type="application/json" id="campaign-data">{json.dumps(summary).replace('</', '<\\/')}</script>
+<script type="application/json" id="campaign-data">{data}</script>
 </body></html>
 """
     out = Path(out_dir) / "campaign.html"
