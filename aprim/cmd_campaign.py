@@ -80,6 +80,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         from planner.campaign_report import abstract_edge_counts, write_campaign_report
 
         summary = result.to_dict()
+        summary["predicted_goal_rate"] = _markov_goal(mission, plan)
         write_atomic_bytes(out / "campaign.json", (json.dumps(summary, indent=2) + "\n").encode())
         page = write_campaign_report(out, summary, mission, abstract_edge_counts(summary))
         print(f"campaign report: {page}", file=sys.stderr)
@@ -151,6 +152,23 @@ def _campaign_sim(args: argparse.Namespace) -> int:
             print(f"measured outcome rates written to {args.rates_out} "
                   f"(aprim analyze {mission.source} --rates {args.rates_out})")
     return result.exit_code()
+
+
+def _markov_goal(mission: Mission, plan: object) -> float | None:
+    """P(GOAL) of the absorbing Markov chain under the campaign's fault plan (30 % Fail by
+    default), or None when the plan is not a set of rates or the chain is too large."""
+    from planner.fault_plans import Rates as PlanRates
+    from proofs.markov import analyze
+    from proofs.rates import Rates
+
+    plan = plan if plan is not None else PlanRates.failure(0.3)
+    if not isinstance(plan, PlanRates):
+        return None
+    try:
+        return float(analyze(mission, Rates(default=plan.default,
+                                            primitives=plan.primitives)).p_goal)
+    except Exception:  # the prediction is an extra: a chain too large leaves it out
+        return None
 
 
 def _write_sim_pages(out: Path, result: WorldCampaignResult, mission: Mission,

@@ -77,8 +77,8 @@ class ObservedRates:
         def line(key: str, r: OutcomeRates, counts: Mapping[str, int]) -> str:
             n = sum(counts.values())
             seen = ", ".join(f"{o} {counts.get(o, 0)}" for o in ("ok", "fail", "giveup"))
-            return (f"  {key}: {{ok: {r.ok!r}, fail: {r.fail!r}, giveup: {r.giveup!r}}}"
-                    f"  # {n} runs: {seen}")
+            return (f"  {key}: {{ok: {_num(r.ok)}, fail: {_num(r.fail)}, "
+                    f"giveup: {_num(r.giveup)}}}  # {n} runs: {seen}")
 
         out = [f"# outcome rates of mission {mission} as a campaign measured them",
                f"# {source}",
@@ -94,11 +94,20 @@ class ObservedRates:
             out += [line(str(rid), r, self.by_row[rid]) for rid, r in rates.rows]
         if rates.durations:
             out.append("durations:   # mean simulated seconds per run")
-            out += [f"  {p}: {d!r}" for p, d in rates.durations]
+            out += [f"  {p}: {_num(d)}" for p, d in rates.durations]
         if rates.row_durations:
             out.append("row_durations:")
-            out += [f"  {rid}: {d!r}" for rid, d in rates.row_durations]
+            out += [f"  {rid}: {_num(d)}" for rid, d in rates.row_durations]
         return "\n".join(out) + "\n"
+
+
+def _num(x: float) -> str:
+    """A rate or duration as a person writes it: 0 for a rounding residue (``1 - 0.9 - 0.1``
+    is 5.55e-17), else at most 15 significant digits."""
+    if abs(x) < 1e-12:
+        return "0.0"
+    text = f"{x:.15g}"
+    return text if any(c in text for c in ".en") else text + ".0"
 
 
 def estimate_rates(outcomes: Iterable[tuple[int, str, str, float]]) -> ObservedRates:

@@ -158,7 +158,9 @@ def write_campaign_report(out_dir: Path, summary: Mapping[str, Any], mission: Mi
                           counts: GraphCounts | None,
                           links: Sequence[CampaignRunLink] = ()) -> Path:
     """Write ``out_dir/campaign.html`` (atomically) and return its path."""
-    graph = (counts_svg(mission, counts, "runs") if mission is not None and counts is not None
+    graph = (counts_svg(mission, counts, "steps", "thick: taken ×n over all runs · n×: "
+                        "primitive runs of the row · red border: a row that failed")
+             if mission is not None and counts is not None
              else "<p>No edge coverage.</p>")
     backend = summary.get("backend", "abstract")
     head = (f"{_e(summary.get('runs'))} runs &middot; seed {_e(summary.get('seed'))} &middot; "

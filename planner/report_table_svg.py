@@ -13,6 +13,7 @@ adds and removes the class ``current`` to show the step the scrubber is on.
 from __future__ import annotations
 
 import html
+import math
 from collections import Counter, deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -116,7 +117,9 @@ def table_svg(mission: Mission, steps: Sequence[Mapping[str, Any]]) -> str:
     return counts_svg(mission, step_counts(steps))
 
 
-def counts_svg(mission: Mission, counts: GraphCounts, what: str = "times") -> str:
+def counts_svg(mission: Mission, counts: GraphCounts, what: str = "times",
+               legend: str = "thick: taken ×n · n×: times visited · red border: a Fail · "
+                             "↻: re-planned · orange: the current step") -> str:
     """The table as an inline ``<svg>`` with ``counts`` drawn on it; ``what`` names the unit
     in tooltips (``times`` for one run, ``runs`` for a campaign)."""
     place = layout_rows(mission)
@@ -136,7 +139,7 @@ def counts_svg(mission: Mission, counts: GraphCounts, what: str = "times") -> st
              "<defs>"]
     for kind in EDGE_KINDS:
         parts.append(f"<marker id='arrow-{kind}' viewBox='0 0 10 10' refX='9' refY='5' "
-                     f"markerWidth='7' markerHeight='7' orient='auto-start-reverse'>"
+                     f"markerWidth='9' markerHeight='9' markerUnits='userSpaceOnUse' orient='auto-start-reverse'>"
                      f"<path d='M0,0 L10,5 L0,10 z' class='arrowhead {kind}'/></marker>")
     parts.append("</defs>")
     rows = {r.id: r for r in mission.rows}
@@ -147,7 +150,7 @@ def counts_svg(mission: Mission, counts: GraphCounts, what: str = "times") -> st
             d = _edge_path(centre(r.id), centre(dst), kind, r.id == dst)
             n = taken.get((r.id, dst, kind), 0)
             cls = f"edge {kind}" + (" taken" if n else "")
-            width_px = 1.5 + min(n, 6) if n else 1.5
+            width_px = 1.5 + min(1.0 + math.log2(n), 6.0) if n else 1.5
             parts.append(f"<path class='{cls}' id='{edge_id(r.id, dst, kind)}' d='{d}' "
                          f"style='stroke-width:{width_px:.1f}' marker-end='url(#arrow-{kind})'>"
                          f"<title>row {r.id} {kind} → row {dst}"
@@ -184,7 +187,6 @@ def counts_svg(mission: Mission, counts: GraphCounts, what: str = "times") -> st
                  "<path class='edge fail' d='M70,0 h26'/><text x='102' y='4'>Fail</text>"
                  "<path class='edge exhausted' d='M146,0 h26'/><text x='178' y='4'>"
                  "exhausted</text>"
-                 "<text x='260' y='4'>thick: taken ×n · n×: times visited · red border: a Fail "
-                 "· ↻: re-planned · orange: the current step</text></g>")
+                 f"<text x='260' y='4'>{_e(legend)}</text></g>")
     parts.append("</svg>")
     return "".join(parts)

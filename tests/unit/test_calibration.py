@@ -79,3 +79,15 @@ def test_rates_out_needs_the_sim_backend(tmp_path: Path) -> None:
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.strip().count("\n") == 0 and "--rates-out" in proc.stderr
     assert "Traceback" not in proc.stderr and not out.exists()
+
+
+def test_rates_file_writes_zero_for_zero() -> None:
+    """A rounding residue (1 - 0.9 - 0.1 = 5.55e-17) is written as 0, and no number in the
+    file is in exponent notation."""
+    runs = [(2, "SEARCH", "ok", 1.0)] * 9 + [(2, "SEARCH", "fail", 1.0)]
+    runs += [(1, "MOVE_TO", "ok", 1.0)] * 7 + [(1, "MOVE_TO", "fail", 1.0)] * 3
+    text = estimate_rates(runs).rates_yaml("book_fetch", "a unit test")
+    assert "giveup: 0.0" in text
+    body = "\n".join(line.split("#")[0] for line in text.splitlines())
+    assert "e-" not in body, text
+    parse_rates(text, "measured.yaml")
