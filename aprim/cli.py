@@ -11,6 +11,7 @@ Exit codes: 0 success (all proved), 1 something refuted / a run that did not rea
 
 from __future__ import annotations
 
+import argparse
 import sys
 from collections.abc import Callable, Sequence
 
@@ -49,12 +50,28 @@ def build_parser() -> Parser:
     sub.required = True
     for add in _COMMANDS:
         add(sub)
+    for command in sub.choices.values():  # the options every sub-command shares
+        talk = command.add_mutually_exclusive_group()
+        talk.add_argument("-q", "--quiet", action="store_true",
+                          help="print only the result: no progress or notes on stderr")
+        talk.add_argument("-v", "--verbose", action="store_true",
+                          help="more detail where the command has it (progress every second)")
+    return parser
+
+
+def _sub_command(parser: Parser, name: str | None) -> Parser:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction) and name in action.choices:
+            found: Parser = action.choices[name]
+            return found
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # name the sub-command's help, not aprim's
+        _sub_command(parser, args.command).error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         code = int(args.func(args))
         return code

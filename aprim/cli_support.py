@@ -83,13 +83,14 @@ def keep_list(text: str) -> tuple[int, ...]:
     return out
 
 
-def progress_bar(total: int, what: str = "campaign",
-                 quiet: bool = False) -> Callable[[int, int], None] | None:
+def progress_bar(total: int, what: str = "campaign", quiet: bool = False,
+                 verbose: bool = False) -> Callable[[int, int], None] | None:
     """Progress on stderr: a bar with rate and time left on a terminal, a plain line every
-    few seconds otherwise, nothing with ``quiet`` (:mod:`aprim.progress`)."""
+    5 s otherwise (every second with ``verbose``), nothing with ``quiet``
+    (:mod:`aprim.progress`)."""
     from aprim.progress import progress_reporter
 
-    return progress_reporter(total, what, quiet=quiet)
+    return progress_reporter(total, what, quiet=quiet, every=1.0 if verbose else 5.0)
 
 
 def write_atomic_bytes(path: Path, data: bytes) -> None:

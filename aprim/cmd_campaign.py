@@ -75,7 +75,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     result = run_campaign(mission, args.runs, seed=args.seed, workers=args.workers,
                           backend=args.backend, engine=args.engine, fault_plan=plan,
                           unverified=args.unverified, step_limit=args.step_limit,
-                          progress=progress_bar(args.runs, "campaign"))
+                          progress=progress_bar(args.runs, "campaign", args.quiet, args.verbose))
     if out is not None:
         from planner.campaign_report import abstract_edge_counts, write_campaign_report
 
@@ -83,7 +83,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         summary["predicted_goal_rate"] = _markov_goal(mission, plan)
         write_atomic_bytes(out / "campaign.json", (json.dumps(summary, indent=2) + "\n").encode())
         page = write_campaign_report(out, summary, mission, abstract_edge_counts(summary))
-        print(f"campaign report: {page}", file=sys.stderr)
+        if not args.quiet:
+            print(f"campaign report: {page}", file=sys.stderr)
     if args.junit:
         write_atomic_bytes(Path(args.junit), result.to_junit().encode())
     if args.json:
@@ -137,10 +138,11 @@ def _campaign_sim(args: argparse.Namespace) -> int:
     result = run_sim_campaign(mission, world, args.runs, args.seed, verification=v,
                               workers=args.workers, engine=args.engine,
                               step_limit=args.step_limit,
-                              progress=progress_bar(args.runs, "sim campaign"),
+                              progress=progress_bar(args.runs, "sim campaign", args.quiet,
+                                                    args.verbose),
                               replay_hint=hint, out=out, reports=args.reports)
     if out is not None:
-        _write_sim_pages(out, result, mission, args.reports)
+        _write_sim_pages(out, result, mission, args.reports, args.quiet)
     if args.rates_out:
         text = result.rates.rates_yaml(mission.name, f"measured by: {hint} --runs {args.runs}")
         write_atomic_bytes(Path(args.rates_out), text.encode())
@@ -172,7 +174,7 @@ def _markov_goal(mission: Mission, plan: object) -> float | None:
 
 
 def _write_sim_pages(out: Path, result: WorldCampaignResult, mission: Mission,
-                     reports: bool) -> None:
+                     reports: bool, quiet: bool) -> None:
     from planner.campaign_report import CampaignRunLink, trace_counts, write_campaign_report
 
     links = []
@@ -185,20 +187,27 @@ def _write_sim_pages(out: Path, result: WorldCampaignResult, mission: Mission,
     summary = result.to_dict()
     write_atomic_bytes(out / "campaign.json", (json.dumps(summary, indent=2) + "\n").encode())
     page = write_campaign_report(out, summary, mission, trace_counts(out, links), links)
-    print(f"campaign report: {page} ({len(links)} run traces under {out / 'runs'})",
-          file=sys.stderr)
+    if not quiet:
+        print(f"campaign report: {page} ({len(links)} run traces under {out / 'runs'})",
+              file=sys.stderr)
 
 
 def add_campaign(sub: Subparsers) -> None:
     p = sub.add_parser("campaign", help="run many missions with injected failures",
-                       description="Run N seeded missions with random failures on the abstract "
-                       "backend; report outcomes, GOAL rate with its 95% interval, edge coverage "
-                       "and shrunk violations.")
+                       description="Run N seeded missions with random failures, on the "
+                       "abstract backend (contract-faithful primitives, a fault plan) or in "
+                       "MuJoCo (--backend sim: random worlds and faults drawn from the seed); "
+                       "report outcomes, the GOAL rate with its 95%% interval, edge coverage and "
+                       "shrunk violations with the command that replays each.")
     p.add_argument("mission", nargs="?", default="book_fetch",
                    help="mission file, or the name of a bundled mission (default: book_fetch)")
-    p.add_argument("--runs", type=positive_int, default=1000)
-    p.add_argument("--seed", type=seed, default=0)
-    p.add_argument("--workers", type=positive_int, default=1)
+    p.add_argument("--runs", type=positive_int, default=1000,
+                   help="number of runs (default: 1000)")
+    p.add_argument("--seed", type=seed, default=0,
+                   help="campaign seed: every run's seed, world and faults follow from it "
+                   "(default: 0)")
+    p.add_argument("--workers", type=positive_int, default=1,
+                   help="worker processes (default: 1)")
     p.add_argument("--backend", choices=("abstract", "sim"), default="abstract",
                    help="abstract (default): contract-faithful primitives; sim: MuJoCo runs "
                    "with random worlds and faults drawn from the seed")
@@ -212,7 +221,8 @@ def add_campaign(sub: Subparsers) -> None:
     p.add_argument("--faults", metavar="PLAN", help="fault plan file (default: 30%% Fail each)")
     p.add_argument("--unverified", action="store_true",
                    help="run even if the mission does not prove (marks every trace)")
-    p.add_argument("--step-limit", type=positive_int, metavar="N")
+    p.add_argument("--step-limit", type=positive_int, metavar="N",
+                   help="stop each run after N primitive runs (default: the model's bound)")
     p.add_argument("--replay-schedule", metavar="OUTCOMES",
                    help="run once with this outcome schedule, e.g. ok,fail,ok (with --seed)")
     p.add_argument("--trace", metavar="FILE", help="with --replay-schedule: write the trace here")

@@ -38,7 +38,9 @@ def add_check(sub: Subparsers) -> None:
                        "row, termination, goal condition, invariants.")
     p.add_argument("mission", nargs="?", default="book_fetch",
                    help="mission file, or the name of a bundled mission (default: book_fetch)")
-    p.add_argument("--engine", choices=("z3", "explicit"), default="z3")
+    p.add_argument("--engine", choices=("z3", "explicit"), default="z3",
+                   help="z3 (default): Spacer/Horn clauses and BMC, with certificates; explicit: "
+                   "enumerate the reachable states (the oracle; small missions only)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--out", metavar="DIR", help="write certificates, SMT-LIB2 and counterexamples")
     p.add_argument("--timeout", type=positive_float, metavar="S",

@@ -46,9 +46,12 @@ def add_export(sub: Subparsers) -> None:
     p = sub.add_parser("export", help="export a mission for SPIN, PRISM/Storm, SMT solvers, Graphviz",
                        description="Write the mission as Promela (SPIN), PRISM (DTMC with rates, "
                        "MDP without), SMT-LIB2 obligations, Graphviz DOT or a PNG/SVG picture.")
-    p.add_argument("mission", nargs="?", default="book_fetch")
+    p.add_argument("mission", nargs="?", default="book_fetch",
+                   help="mission file, or the name of a bundled mission (default: book_fetch)")
     p.add_argument("--to", required=True,
-                   choices=("promela", "prism", "mdp", "smtlib", "dot", "png", "svg"))
+                   choices=("promela", "prism", "mdp", "smtlib", "dot", "png", "svg"),
+                   help="format: promela (SPIN), prism (DTMC), mdp (PRISM MDP), smtlib, dot, "
+                   "png or svg (a picture of the table)")
     p.add_argument("--out", metavar="FILE", help="write here (default: stdout for text formats)")
     p.add_argument("--highlight", nargs="?", const="", metavar="OBLIGATION",
                    help="draw a counterexample of a refuted obligation (dot/png/svg)")
@@ -72,10 +75,11 @@ def add_analyze(sub: Subparsers) -> None:
     p = sub.add_parser("analyze", help="probability of GOAL, expected runs and time, worst case",
                        description="Exact absorbing-Markov-chain analysis of the mission under "
                        "per-primitive outcome rates, and the longest run the budgets allow.")
-    p.add_argument("mission", nargs="?", default="book_fetch")
+    p.add_argument("mission", nargs="?", default="book_fetch",
+                   help="mission file, or the name of a bundled mission (default: book_fetch)")
     p.add_argument("--rates", metavar="FILE",
                    help="rates file (default: the mission's own rates), e.g. "
                    "spec/missions/rates/book_fetch.yaml, or the rates a sim campaign measured "
                    "(aprim campaign --backend sim --rates-out FILE)")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the analysis as JSON")
     p.set_defaults(func=_cmd_analyze)

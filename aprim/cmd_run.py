@@ -6,6 +6,7 @@ The sim path is in :mod:`aprim.sim_run`, the abstract one in :mod:`planner.abstr
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -24,7 +25,10 @@ def _cmd_replay(args: argparse.Namespace) -> int:
 
 
 def add_replay(sub: Subparsers) -> None:
-    p = sub.add_parser("replay", help="re-run a recorded trace and report the first divergence")
+    p = sub.add_parser("replay", help="re-run a recorded trace and report the first divergence",
+                       description="Re-run the mission of a trace written by 'aprim run' with "
+                       "the same seed and backend, compare it step by step and report the first "
+                       "step where the new run differs (exit 0: identical, 1: diverged).")
     p.add_argument("trace", help="a JSON-lines trace written by a run")
     p.set_defaults(func=_cmd_replay)
 
@@ -52,6 +56,14 @@ def _run_abstract(args: argparse.Namespace) -> int:
     run = run_abstract(mission, seed=args.seed, fault_plan=plan, unverified=args.unverified,
                        step_limit=args.step_limit, trace_path=trace)
     r = run.result
+    if args.json:
+        print(json.dumps({"status": r.status.value, "reason": r.reason, "steps": r.steps,
+                          "seed": r.seed, "verified": r.verified, "trace": str(trace),
+                          "records": [{"step": rec.index, "row": rec.row,
+                                       "primitive": rec.primitive, "param": rec.param,
+                                       "outcome": rec.outcome.value, "next": rec.next_row}
+                                      for rec in r.records]}, indent=2))
+        return EXIT_OK if r.status.value == "goal" else EXIT_REFUTED
     for rec in r.records:
         label = f"{rec.primitive}({rec.param})" if rec.param else rec.primitive
         nxt = "" if rec.next_row is None else f" -> row {rec.next_row}"
@@ -66,7 +78,8 @@ def _run_sim(args: argparse.Namespace) -> int:
     job = prepare_sim_run(args.mission, world=args.world, seed=args.seed, faults=args.faults,
                           replay=args.replay, unverified=args.unverified,
                           step_limit=args.step_limit, out=Path(args.out))
-    return sim_run_main(job, stream=sys.stderr, stdout=sys.stdout)
+    return sim_run_main(job, stream=sys.stderr, stdout=sys.stdout, quiet=args.quiet,
+                        as_json=args.json)
 
 
 def add_run(sub: Subparsers) -> None:
@@ -79,17 +92,25 @@ def add_run(sub: Subparsers) -> None:
     p.add_argument("mission", nargs="?", default=None,
                    help="mission file or bundled name (default: book_fetch, or the "
                    "counterexample's mission with --replay)")
-    p.add_argument("--backend", choices=("sim", "abstract"), default="sim")
+    p.add_argument("--backend", choices=("sim", "abstract"), default="sim",
+                   help="sim (default): every primitive in MuJoCo; abstract: contract-faithful "
+                   "primitives under a planner fault plan (fast, no physics)")
     p.add_argument("--world", metavar="WORLD",
                    help="world file or shipped world name (sim; default: office)")
-    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--seed", type=seed, default=0,
+                   help="seed of every random choice of the run (default: 0)")
     p.add_argument("--faults", metavar="PLAN",
                    help="fault plan: sim-faults YAML for sim (docs/mission.md), a planner plan "
                    "for abstract (default: nominal robot / 30%% Fail each)")
     p.add_argument("--replay", metavar="CEX",
                    help="sim: force the outcome pattern of a counterexample file written by "
                    "'aprim check --out' (use with --unverified for a refuted mission)")
-    p.add_argument("--unverified", action="store_true")
-    p.add_argument("--step-limit", type=positive_int, metavar="N")
-    p.add_argument("--out", metavar="DIR", default="runs/latest")
+    p.add_argument("--unverified", action="store_true",
+                   help="run even if the mission does not prove (the trace and report say so)")
+    p.add_argument("--step-limit", type=positive_int, metavar="N",
+                   help="stop after N primitive runs (default: the proved bound of the model)")
+    p.add_argument("--out", metavar="DIR", default="runs/latest",
+                   help="run directory to write (default: runs/latest)")
+    p.add_argument("--json", action="store_true",
+                   help="print the result as JSON on stdout (progress stays on stderr)")
     p.set_defaults(func=_cmd_run)

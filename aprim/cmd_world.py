@@ -60,10 +60,12 @@ def add_plan_path(sub: Subparsers) -> None:
     p = sub.add_parser("plan-path", help="plan MOVE_TO's path on the RGVG and draw it",
                        description="Plan on the Reduced Generalized Voronoi Graph of the map the "
                        "robot is given and write a top-down picture: map, GVG, RGVG, path.")
-    p.add_argument("world", nargs="?", default="office")
+    p.add_argument("world", nargs="?", default="office",
+                   help="world file or shipped world name (default: office)")
     p.add_argument("--from", dest="start", default="start", metavar="PLACE",
                    help="start, goal, a shelf name, or x,y[,yaw] (default: start)")
     p.add_argument("--to", dest="goal", default="goal", metavar="PLACE",
                    help="start, goal, a shelf name, or x,y[,yaw] (default: goal)")
-    p.add_argument("--out", default="map.png", metavar="PNG")
+    p.add_argument("--out", default="map.png", metavar="PNG",
+                   help="picture to write (default: map.png)")
     p.set_defaults(func=_cmd_plan_path)

@@ -195,9 +195,13 @@ def prepare_sim_run(mission: str | None, *, world: str | None, seed: int, faults
     return SimJob(m, w, f, pattern, replay, seed, unverified, step_limit, out)
 
 
-def sim_run_main(job: SimJob, *, stream: Any, stdout: Any) -> int:
-    """Check, run in MuJoCo, write the run directory; print progress to ``stream``. Exit code:
-    0 GOAL (and conformant), 1 anything else (refused, GIVEUP, violation)."""
+def sim_run_main(job: SimJob, *, stream: Any, stdout: Any, quiet: bool = False,
+                 as_json: bool = False) -> int:
+    """Check, run in MuJoCo, write the run directory; print progress to ``stream`` (none when
+    ``quiet``) and the result to ``stdout`` (as JSON with ``as_json``). Exit code: 0 GOAL (and
+    conformant), 1 anything else (refused, GIVEUP, violation)."""
+    import json
+
     from planner.verification import verify
     from proofs import check
     from proofs.report import report_json
@@ -212,6 +216,8 @@ def sim_run_main(job: SimJob, *, stream: Any, stdout: Any) -> int:
     ex = Executor(job.mission, verification=verification, step_limit=job.step_limit)
 
     def say(line: str) -> None:
+        if quiet:
+            return
         stream.write(line + "\n")
         stream.flush()
 
@@ -223,6 +229,15 @@ def sim_run_main(job: SimJob, *, stream: Any, stdout: Any) -> int:
                      pattern=job.pattern, executor=ex, out=job.out,
                      check=report_json(report), progress=say)
     r = run.result
+    if as_json:
+        stdout.write(json.dumps({
+            "status": run.status, "executor_status": r.status.value, "reason": r.reason,
+            "steps": r.steps, "sim_seconds": run.sim_seconds, "delivered": run.delivered,
+            "conformance": {"ok": run.conformance.ok, "summary": run.conformance.summary()},
+            "seed": job.seed, "world": job.world.name, "verified": verification.verified,
+            "replay": job.replay, "out": str(job.out),
+            "report": None if run.report is None else str(run.report)}, indent=2) + "\n")
+        return 0 if run.status == "goal" else 1
     stdout.write(f"{run.status}: {r.reason} ({r.steps} steps, {run.sim_seconds:.1f} s "
                  f"simulated); book on the desk: {run.delivered}; {run.conformance.summary()}\n")
     if run.report is not None:

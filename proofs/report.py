@@ -107,10 +107,13 @@ def write_out_dir(report: CheckReport, out: Path, smtlib: dict[str, str]) -> lis
             if v.certificate is not None:
                 for i, script in enumerate(v.certificate.smtlib):
                     (tmp / f"certificate-{_safe(v.obligation)}-{i}.smt2").write_text(script)
+            # a proved obligation's trace shows that something can happen (a witness); a
+            # refuted one's shows that the property fails (a counterexample)
+            kind = "witness" if v.status.value == "proved" else "counterexample"
             for i, t in enumerate(v.traces):
                 cex = {"mission": report.mission.name, "source": report.mission.source,
                        "obligation": v.obligation, "trace": trace_json(t)}
-                (tmp / f"counterexample-{_safe(v.obligation)}-{i}.json").write_text(
+                (tmp / f"{kind}-{_safe(v.obligation)}-{i}.json").write_text(
                     json.dumps(cex, indent=2) + "\n")
                 n_cex += 1
         if out.exists():
