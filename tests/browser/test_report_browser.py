@@ -112,3 +112,24 @@ def test_the_browser_check_catches_a_missing_resource(
     page.wait_for_load_state("load")
     page.wait_for_timeout(500)
     assert any("run.mp4" in p for p in log.problems), log.problems
+
+
+def test_campaign_page_loads_cleanly(browser_page: tuple[Any, PageLog], tmp_path: Path) -> None:
+    """campaign.html of an abstract campaign: no console error, nothing from outside, the
+    table drawn with the edges the runs took."""
+    env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "MUJOCO_GL": "egl"}
+    r = subprocess.run([sys.executable, "-m", "aprim", "campaign", "book_fetch", "--runs", "200",
+                        "--out", "c"], capture_output=True, text=True, env=env, timeout=300,
+                       cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    page, log = browser_page
+    outside: list[str] = []
+    page.route("**/*", lambda route: route.continue_() if route.request.url.startswith(
+        "file://") else (outside.append(route.request.url), route.abort()))
+    page.goto((tmp_path / "c" / "campaign.html").as_uri())
+    page.wait_for_load_state("load")
+    taken = page.locator("svg.table-graph path.edge.taken").count()
+    assert taken >= 10
+    assert "GOAL rate" in page.inner_text("body")
+    page.screenshot(path=str(tmp_path / "campaign.png"), full_page=True)
+    assert outside == [] and log.problems == []
