@@ -218,7 +218,8 @@ class CampaignResult:
             f"{self.runs_per_second:.0f} runs/s ({self.seconds:.2f} s)",
         ]
         for f in self.failures:
-            lines.append(f"FAILED {f.count}x {f.status} {f.check} at row {f.row}: {f.reason}")
+            where = f"at row {f.row}" if f.row >= 0 else "over the whole run"
+            lines.append(f"FAILED {f.count}x {f.status} {f.check} {where}: {f.reason}")
             lines.append(f"  shrunk from {f.original_steps} to {f.steps} steps, schedule "
                          f"'{render_schedule(f.schedule)}'; replay with:")
             lines.append(f"  {f.command}")

@@ -72,8 +72,8 @@ class Rates:
             return (r.ok, r.fail, r.giveup)
         if row.kind is not RowKind.ACTION:
             return (1.0, 1.0, 1.0)
-        raise SpecError(row.loc, f"rows[id={row.id}].rates",
-                        f"no outcome rates for row {row.id} {row.label}: give them in the "
+        raise SpecError(row.loc, f"row {row.id} ({row.label}).rates",
+                        f"no outcome rates for row {row.id} ({row.label}): give them in the "
                         "mission (rates, or the row's rates) or in the rates file")
 
     def duration(self, row: Row) -> float | None:
