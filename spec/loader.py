@@ -66,6 +66,18 @@ def _kind(node: YNode) -> str:
     )
 
 
+def _row_name(item: YNode, index: int) -> str:
+    """How errors name a row: by its id and primitive, ``row 10 (CHANGE)``, as the analysis
+    and campaigns do; by list position (``rows[3]``) only while its id is unreadable."""
+    if isinstance(item, YMap):
+        raw_id, raw_prim = item.get("id"), item.get("primitive")
+        rid = raw_id.value if isinstance(raw_id, YScalar) else None
+        if isinstance(rid, int) and not isinstance(rid, bool):
+            prim = raw_prim.value if isinstance(raw_prim, YScalar) else None
+            return f"row {rid} ({prim})" if isinstance(prim, str) else f"row {rid}"
+    return f"rows[{index}]"
+
+
 class _MissionBuilder:
     def __init__(self, file: str) -> None:
         self.file = file
@@ -313,11 +325,14 @@ class _MissionBuilder:
         physical = {v.name for v in variables if v.physical}
         rows: list[Row] = []
         where: dict[int, YNode] = {}
+        names: list[str] = []
         for i, item in enumerate(seq.items):
-            row = self.row(item, f"rows[{i}]", types, physical, rates, durations)
+            name = _row_name(item, i)
+            names.append(name)
+            row = self.row(item, name, types, physical, rates, durations)
             if row.id in where:
-                raise self.err(self.mapping(item, f"rows[{i}]").get("id") or item,
-                               f"rows[{i}].id", f"duplicate row id {row.id}")
+                raise self.err(self.mapping(item, name).get("id") or item,
+                               f"{name}.id", f"duplicate row id {row.id}")
             where[row.id] = item
             rows.append(row)
         counts = {k: sum(1 for r in rows if r.kind is k) for k in RowKind}
@@ -332,7 +347,7 @@ class _MissionBuilder:
             for name in ("ok", "fail", "exhausted"):
                 target = getattr(row, name)
                 if target is not None and target not in where:
-                    raise self.err(row.loc_of(name), f"rows[{i}].{name}",
+                    raise self.err(row.loc_of(name), f"{names[i]}.{name}",
                                    f"unknown successor row {target}")
             if row.retries is not None and row.exhausted is None:
                 row = _replace_exhausted(row, giveup_id)

@@ -80,7 +80,7 @@ def test_expressions_cannot_reach_python(expr: str, tmp_path: Path,
     doc = BOOK.replace("pre: holding,", "pre: " + repr(expr) + ",", 1)
     with pytest.raises(SpecError) as info:
         load_mission_text(doc, "m.yaml")
-    assert re.match(r"^m\.yaml:\d+:\d+: rows\[5\]\.pre: ", info.value.one_line())
+    assert re.match(r"^m\.yaml:\d+:\d+: row 5 \(MOVE_TO\)\.pre: ", info.value.one_line())
     assert list(tmp_path.iterdir()) == []
 
 
