@@ -25,7 +25,7 @@ from proofs.verdict import Trace
 from spec.expr import Expr, mentioned
 from spec.model import Mission, Outcome, RowKind
 
-__all__ = ["contract_core"]
+__all__ = ["contract_core", "core_label"]
 
 
 def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr | None,
@@ -97,6 +97,17 @@ def _minimise(solver: z3.Solver, tracked: dict[str, z3.BoolRef], core: Sequence[
         if solver.check(*[tracked[n] for n in trial]) == z3.unsat:
             keep = trial
     return keep
+
+
+def core_label(mission: Mission, name: str) -> str:
+    """A core entry as people read it, naming the row by id and primitive like load errors do:
+    ``rows[3].post`` → ``row 3 (APPROACH(TARGET)).post``; other names unchanged."""
+    if not name.startswith("rows[") or "]" not in name:
+        return name
+    rid = int(name[5:name.index("]")])
+    label = next((r.label for r in mission.rows if r.id == rid), None)
+    rest = name[name.index("]") + 1:]
+    return f"row {rid} ({label}){rest}" if label is not None else name
 
 
 def _order(name: str) -> tuple[int, str]:

@@ -20,7 +20,7 @@ import z3
 from proofs import obligations as ob
 from proofs.bmc import follow_rows, row_path
 from proofs.compositional import ValueChecker
-from proofs.cores import contract_core
+from proofs.cores import contract_core, core_label
 from proofs.encoding import Encoding
 from proofs.horn import HornSystem
 from proofs.safety import SafetyChecker, SafetyResult
@@ -88,7 +88,7 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
                 must_hold = pre.expr if pre is not None else None
             core = contract_core(mission, enc, trace, must_hold, clock.remaining())
             if core:
-                bad += f"; forced by {', '.join(core)}"
+                bad += f"; forced by {', '.join(core_label(mission, c) for c in core)}"
             v = ob.verdict(mission, name, ENGINE, Status.REFUTED, bad, clock.elapsed(),
                            (trace,))
             return replace(v, core=core)

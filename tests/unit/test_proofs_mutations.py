@@ -78,7 +78,10 @@ def test_unsat_core_names_the_contracts(name: str, core: tuple[str, ...]) -> Non
     report = check(load_mission_text(text, "mutant.yaml"))
     verdict = next(v for v in report.verdicts if v.obligation == obligation)
     assert verdict.core == core
-    assert verdict.message.endswith("forced by " + ", ".join(core))
+    mission = load_mission_text(text, "mutant.yaml")
+    shown = [f"row {c[5:c.index(']')]} ({mission.row(int(c[5:c.index(']')])).label}){c[c.index(']') + 1:]}"
+             if c.startswith("rows[") else c for c in core]
+    assert verdict.message.endswith("forced by " + ", ".join(shown)), verdict.message
 
 
 def test_termination_proof_uses_a_ranking_function() -> None:
