@@ -129,7 +129,9 @@ def _campaign_sim(args: argparse.Namespace) -> int:
             print(f"faults kept ({len(kept)} of {len(r.faults)}):"
                   + ("" if kept else " none"))
             for k, item in zip(r.kept if r.kept is not None else range(len(r.faults)), kept):
-                print(f"  {k}: " + ", ".join(f"{key} {val}" for key, val in item.items()))
+                print(f"  {k}: " + ", ".join(
+                    f"{key} {val:.4g}" if isinstance(val, float) else f"{key} {val}"
+                    for key, val in item.items() if val is not None))
             if out is not None:
                 print(f"report: {out / 'report.html'}")
         return 0 if r.clean else 1
