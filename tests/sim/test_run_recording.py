@@ -48,3 +48,22 @@ def test_follow_camera_keeps_the_robot_in_view_where_the_overview_does_not(
         seg.close()
         rec.close()
         robot.close()
+
+
+def test_every_frame_names_its_step_row_and_time() -> None:
+    """The banner of a frame names the step running at its time (a zero-length decision step
+    hands over to the next one at once), and frames stay an even size for H.264."""
+    from sim.run_media import StepMark, _banner, compose_frame
+    from sim.run_recording import RecordedFrame
+
+    marks = [StepMark(0, 0, "START", 0.0, 0.0), StepMark(1, 1, "MOVE_TO(TARGET_POS)", 0.0, 13.5),
+             StepMark(2, 2, "SEARCH(TARGET)", 13.5, 26.2), StepMark(3, 10, "CHANGE(TARGET)",
+                                                                    26.2, 26.2),
+             StepMark(4, 1, "MOVE_TO(TARGET_POS)", 26.2, 41.4)]
+    assert _banner(marks, 0.0).startswith("step 1   row 1 MOVE_TO(TARGET_POS)")
+    assert _banner(marks, 20.0).startswith("step 2   row 2 SEARCH(TARGET)")
+    assert _banner(marks, 30.0).startswith("step 4   row 1 MOVE_TO(TARGET_POS)")
+    assert _banner(marks, 30.0).endswith("t =  30.0 s")
+    img = np.zeros((301, 401, 3), np.uint8)
+    out = compose_frame(RecordedFrame(1.0, img, img), "step 1")
+    assert out.shape[0] % 2 == 0 and out.shape[1] % 2 == 0
