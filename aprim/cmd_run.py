@@ -20,7 +20,15 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     from planner.replay import replay
 
     result = replay(args.trace)
-    print(result.summary_text())
+    if args.json:
+        print(json.dumps({"status": result.status.value, "steps": result.steps,
+                          "run_status": result.run_status.value, "step": result.step,
+                          "field": result.field or None, "recorded": result.recorded,
+                          "replayed": result.replayed,
+                          "location": None if result.location is None else str(result.location)},
+                         indent=2, default=str))
+    else:
+        print(result.summary_text())
     return result.exit_code()
 
 
@@ -29,7 +37,8 @@ def add_replay(sub: Subparsers) -> None:
                        description="Re-run the mission of a trace written by 'aprim run' with "
                        "the same seed and backend, compare it step by step and report the first "
                        "step where the new run differs (exit 0: identical, 1: diverged).")
-    p.add_argument("trace", help="a JSON-lines trace written by a run")
+    p.add_argument("trace", help="a JSON-lines trace written by an abstract run")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=_cmd_replay)
 
 

@@ -48,6 +48,15 @@ def _cmd_plan_path(args: argparse.Namespace) -> int:
     goal = resolve_place(world_map, args.goal, "--to")
     radius = footprint_radius(DESCRIPTION)
     result = plan_path_picture(world_map, start, goal, Path(args.out), robot_radius=radius)
+    if args.json:
+        import json
+
+        print(json.dumps({"status": result.status.value, "reason": result.reason,
+                          "waypoints": [list(map(float, w)) for w in result.waypoints],
+                          "length_m": result.length if result.ok else None,
+                          "min_clearance_m": result.min_clearance if result.ok else None,
+                          "robot_radius_m": radius, "picture": args.out}, indent=2))
+        return EXIT_OK if result.ok else EXIT_REFUTED
     print(f"{result.status.value}: {result.reason or 'path found'}")
     if result.ok:
         print(f"  {len(result.waypoints)} waypoints, length {result.length:.2f} m, "
@@ -68,4 +77,5 @@ def add_plan_path(sub: Subparsers) -> None:
                    help="start, goal, a shelf name, or x,y[,yaw] (default: goal)")
     p.add_argument("--out", default="map.png", metavar="PNG",
                    help="picture to write (default: map.png)")
+    p.add_argument("--json", action="store_true", help="print the path as JSON")
     p.set_defaults(func=_cmd_plan_path)

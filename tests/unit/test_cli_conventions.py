@@ -66,6 +66,14 @@ def test_run_prints_json_and_quiet_keeps_stderr_empty(tmp_path: Path) -> None:
     assert r.stderr == ""
 
 
+def test_replay_prints_json(tmp_path: Path) -> None:
+    assert _aprim("run", "--backend", "abstract", "--seed", "1", "--out", "a", "-q",
+                  cwd=tmp_path).returncode in (0, 1)
+    r = _aprim("replay", "a/trace.jsonl", "--json", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["status"] == "identical"
+
+
 def test_a_proved_missions_trace_is_written_as_a_witness(tmp_path: Path) -> None:
     r = _aprim("check", "book_fetch", "--out", "cert", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
