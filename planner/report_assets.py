@@ -5,7 +5,7 @@ The script reads the run from ``<script type="application/json" id="run-data">``
 every view to the step the scrubber (``#scrub``) is on: the table graph's current row and edge,
 the timeline marker, the robot on the map, the state panel and the video. Clicking a row of the
 graph shows its contract and its runs; clicking a run, a timeline bar or a step in the state
-panel moves the scrubber.
+panel moves the scrubber; playing the video moves the scrubber with it.
 """
 
 from __future__ import annotations
@@ -138,7 +138,7 @@ REPORT_JS = r"""
         esc((s.replan.rows || []).map((r) => 'row ' + r).join(' → ')) : '') + '</p>' +
       '<p><b>contract monitor</b>: ' + monitor + '</p>';
   }
-  function show(k) {
+  function show(k, fromVideo) {
     k = Math.max(0, Math.min(steps.length - 1, k));
     const s = steps[k];
     scrub.value = k;
@@ -171,7 +171,7 @@ REPORT_JS = r"""
       robot.style.transform = 'rotate(' + (90 - p[3] * 180 / Math.PI) + 'deg)';
       robot.style.display = 'block';
     }
-    if (video) {
+    if (video && !fromVideo) {
       const f = frameFor((s.t0 + s.t1) / 2);
       if (f >= 0) {
         video.pause();
@@ -198,6 +198,17 @@ REPORT_JS = r"""
         ' ' + esc(s.outcome) + '</a>').join(', ') : 'none') + '</p>';
   }
   scrub.addEventListener('input', () => show(Number(scrub.value)));
+  if (video) {  // playing the video moves the scrubber (and every view) along with it
+    video.addEventListener('timeupdate', () => {
+      if (video.paused || video.seeking) return;
+      const ft = D.timing.frame_times || [];
+      const f = Math.min(ft.length - 1, Math.floor(video.currentTime * D.timing.fps));
+      if (f < 0) return;
+      let k = 0;
+      steps.forEach((s, j) => { if (s.t0 <= ft[f] + 1e-6 && s.t1 > s.t0) k = j; });
+      if (k !== Number(scrub.value)) show(k, true);
+    });
+  }
   document.getElementById('prev-step').addEventListener('click', () => show(Number(scrub.value) - 1));
   document.getElementById('next-step').addEventListener('click', () => show(Number(scrub.value) + 1));
   document.addEventListener('keydown', (ev) => {

@@ -133,3 +133,21 @@ def test_campaign_page_loads_cleanly(browser_page: tuple[Any, PageLog], tmp_path
     assert "GOAL rate" in page.inner_text("body")
     page.screenshot(path=str(tmp_path / "campaign.png"), full_page=True)
     assert outside == [] and log.problems == []
+
+
+def test_playing_the_video_moves_the_scrubber(demo_run: Path,
+                                              browser_page: tuple[Any, PageLog]) -> None:
+    page, log = browser_page
+    page.goto((demo_run / "report.html").as_uri())
+    page.wait_for_load_state("load")
+    wait_for_video(page)
+    page.evaluate("() => { const v = document.getElementById('run-video'); "
+                  "v.currentTime = 15.0; v.playbackRate = 1; return v.play(); }")
+    page.wait_for_function("() => Number(document.getElementById('scrub').value) >= 6",
+                           timeout=15_000)
+    step = int(page.locator("#scrub").input_value())
+    row = page.evaluate("() => [...document.querySelectorAll('svg.table-graph .row.current')]"
+                        ".map(g => g.dataset.row)")
+    data = page_data(page)
+    assert row == [str(data["steps"][step]["row"])]
+    assert log.problems == []
