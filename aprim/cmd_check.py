@@ -28,7 +28,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
     else:
         print(report_text(report, color=sys.stdout.isatty()))
         if args.out is not None:
-            print(f"wrote certificates, SMT-LIB2 obligations and counterexamples to {args.out}")
+            print(f"wrote certificates, SMT-LIB2 obligations, witnesses and counterexamples "
+                  f"to {args.out}")
     return report.exit_code()
 
 
@@ -42,7 +43,9 @@ def add_check(sub: Subparsers) -> None:
                    help="z3 (default): Spacer/Horn clauses and BMC, with certificates; explicit: "
                    "enumerate the reachable states (the oracle; small missions only)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
-    p.add_argument("--out", metavar="DIR", help="write certificates, SMT-LIB2 and counterexamples")
+    p.add_argument("--out", metavar="DIR",
+                   help="write certificates, SMT-LIB2, witnesses (traces of proved "
+                   "obligations) and counterexamples (of refuted ones)")
     p.add_argument("--timeout", type=positive_float, metavar="S",
                    help="seconds per obligation; past it the verdict is UNKNOWN (exit 3)")
     p.set_defaults(func=_cmd_check)
