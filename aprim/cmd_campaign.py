@@ -96,6 +96,8 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 
 def _campaign_sim(args: argparse.Namespace) -> int:
     from aprim.sim_campaign import replay_run, run_sim_campaign
+    from backends.binding import load_binding
+    from backends.bound import bind, find_binding
     from planner.verification import verify
     from sim.world_loader import load_world, resolve_world_path
     from spec.bundled import resolve_mission_path
@@ -107,7 +109,9 @@ def _campaign_sim(args: argparse.Namespace) -> int:
             raise SpecError(Location("<arguments>"), flag, "not with --backend sim (its faults "
                             "are drawn from the seed, see docs/mission.md)")
     mission = load_mission(resolve_mission_path(args.mission))
-    world = load_world(resolve_world_path(args.world or "office"))
+    binding = load_binding(find_binding(mission, args.binding))
+    world = load_world(resolve_world_path(args.world or binding.world_arg() or "office"))
+    bind(mission, world, binding)  # every binding error now, located, before any run
     v = verify(mission, unverified=args.unverified)
     if not v.allowed:
         print(f"campaign refused: {v.reason}")
@@ -115,7 +119,7 @@ def _campaign_sim(args: argparse.Namespace) -> int:
     out = _out_dir(args.out)
     if args.run_index is not None:
         r = replay_run(mission, world, args.seed, args.run_index, args.keep_faults, v,
-                       args.step_limit, out=out)
+                       args.step_limit, binding, out=out)
         kept = [r.faults[k] for k in (r.kept if r.kept is not None else range(len(r.faults)))]
         if args.json:
             print(json.dumps({"run": r.index, "seed": r.seed, "world": r.world,
@@ -142,7 +146,7 @@ def _campaign_sim(args: argparse.Namespace) -> int:
                               step_limit=args.step_limit,
                               progress=progress_bar(args.runs, "sim campaign", args.quiet,
                                                     args.verbose),
-                              replay_hint=hint, out=out, reports=args.reports)
+                              replay_hint=hint, binding=binding, out=out, reports=args.reports)
     if out is not None:
         _write_sim_pages(out, result, mission, args.reports, args.quiet)
     if args.rates_out:
@@ -213,7 +217,10 @@ def add_campaign(sub: Subparsers) -> None:
     p.add_argument("--backend", choices=("abstract", "sim"), default="abstract",
                    help="abstract (default): contract-faithful primitives; sim: MuJoCo runs "
                    "with random worlds and faults drawn from the seed")
-    p.add_argument("--world", metavar="WORLD", help="sim: base world (default: office)")
+    p.add_argument("--world", metavar="WORLD",
+                   help="sim: base world (default: the binding's world, else office)")
+    p.add_argument("--binding", metavar="FILE",
+                   help="sim: the binding (default: MISSION.binding.yaml beside the mission)")
     p.add_argument("--run-index", type=int_at_least(0, "not negative"), metavar="I",
                    help="sim: run only campaign run I (with --seed: the campaign's seed)")
     p.add_argument("--keep-faults", type=keep_list, metavar="I,J",

@@ -86,7 +86,8 @@ def _run_sim(args: argparse.Namespace) -> int:
 
     job = prepare_sim_run(args.mission, world=args.world, seed=args.seed, faults=args.faults,
                           replay=args.replay, unverified=args.unverified,
-                          step_limit=args.step_limit, out=Path(args.out))
+                          step_limit=args.step_limit, out=Path(args.out),
+                          binding=args.binding)
     return sim_run_main(job, stream=sys.stderr, stdout=sys.stdout, quiet=args.quiet,
                         as_json=args.json)
 
@@ -114,6 +115,9 @@ def add_run(sub: Subparsers) -> None:
     p.add_argument("--replay", metavar="CEX",
                    help="sim: force the outcome pattern of a counterexample file written by "
                    "'aprim check --out' (use with --unverified for a refuted mission)")
+    p.add_argument("--binding", metavar="FILE",
+                   help="sim: the binding (primitive implementations, world predicates; "
+                   "docs/spec-format.md) — default: MISSION.binding.yaml beside the mission")
     p.add_argument("--unverified", action="store_true",
                    help="run even if the mission does not prove (the trace and report say so)")
     p.add_argument("--step-limit", type=positive_int, metavar="N",

@@ -1,13 +1,14 @@
 """Composition of ``aprim campaign --backend sim``: the planner's campaign machinery
-(:mod:`planner.world_campaign`) running :func:`aprim.sim_run.run_in_sim` on the random worlds
+(:mod:`planner.world_campaign`) running :func:`backends.mujoco_run.run_in_sim` on the random worlds
 and faults of :mod:`sim.campaign_faults`. Wiring only; see docs/mission.md."""
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
+from backends.binding import Binding
 from planner.calibration import estimate_rates, predicted_goal_rate
 from planner.executor import Executor
 from planner.verification import Verification
@@ -36,6 +37,7 @@ class SimCampaignRun:
     verification: Verification
     step_limit: int
     ranges: CampaignFaultRanges = CampaignFaultRanges()
+    binding: Binding | None = None    # None: the binding beside the mission file
     #: where to keep each run (``OUT/runs/run-<index>/trace.jsonl``; with ``reports`` the whole
     #: run directory with its report.html and video); None keeps nothing. Shrinking re-runs
     #: (``keep`` given) are never written.
@@ -48,7 +50,7 @@ class SimCampaignRun:
         return None if self.out is None else Path(self.out) / "runs" / f"run-{index:04d}"
 
     def __call__(self, index: int, seed: int, keep: tuple[int, ...] | None = None) -> WorldRun:
-        from aprim.sim_run import run_in_sim
+        from backends.mujoco_run import run_in_sim
 
         world, items = draw_run(self.world, seed, self.ranges)
         used = items if keep is None else tuple(items[k] for k in keep)
@@ -60,7 +62,8 @@ class SimCampaignRun:
             where = full = Path(self.single_out)
         trace = where / "trace.jsonl" if where is not None and not self.reports else None
         try:
-            run = run_in_sim(self.mission, world, seed=seed, faults=faults_of(used), executor=ex,
+            run = run_in_sim(self.mission, world, binding=self.binding, seed=seed,
+                             faults=faults_of(used), executor=ex,
                              record_every=0.4 if full is not None else None, out=full,
                              trace_out=trace)
         except Exception as exc:  # a crash of the simulation is a failed run, not a campaign
@@ -78,18 +81,27 @@ class SimCampaignRun:
                         world.name, check)
 
 
+def _ranges(ranges: CampaignFaultRanges | None, binding: Binding | None) -> CampaignFaultRanges:
+    """The fault ranges, with fault times over the binding's ``campaign.horizon`` if it has one
+    (a 5 s mission must not have its faults drawn over a book mission's 90 s)."""
+    r = ranges or CampaignFaultRanges()
+    if binding is not None and binding.horizon is not None and ranges is None:
+        r = replace(r, horizon=binding.horizon)
+    return r
+
+
 def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
                      verification: Verification, workers: int = 1, engine: str = "local",
                      step_limit: int | None = None, shrink: bool = True,
                      progress: Progress | None = None,
                      ranges: CampaignFaultRanges | None = None,
-                     replay_hint: str = "", out: Path | None = None,
-                     reports: bool = False) -> WorldCampaignResult:
+                     replay_hint: str = "", binding: Binding | None = None,
+                     out: Path | None = None, reports: bool = False) -> WorldCampaignResult:
     """Run ``runs`` simulated missions with random worlds and faults and summarise them; with
     ``out``, keep every run's trace (and with ``reports`` its whole run directory) there."""
     limit = step_limit or Executor(mission, verification=verification).step_limit
-    fn = SimCampaignRun(mission, world, verification, limit, ranges or CampaignFaultRanges(),
-                        None if out is None else str(out), reports)
+    fn = SimCampaignRun(mission, world, verification, limit, _ranges(ranges, binding), binding,
+                        out=None if out is None else str(out), reports=reports)
     t0 = time.perf_counter()
     results = run_world_runs(fn, runs, seed, workers=workers, engine=engine, progress=progress)
     seconds = time.perf_counter() - t0
@@ -109,12 +121,13 @@ def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
 
 def replay_run(mission: Mission, world: World, seed: int, index: int,
                keep: tuple[int, ...] | None, verification: Verification,
-               step_limit: int | None = None, out: Path | None = None) -> WorldRun:
+               step_limit: int | None = None, binding: Binding | None = None,
+               out: Path | None = None) -> WorldRun:
     """Campaign run ``index`` of campaign ``seed`` again (optionally with only ``keep``);
     with ``out``, write its whole run directory (trace, recording, report.html) there."""
     from planner.campaign_runs import run_seeds
 
     limit = step_limit or Executor(mission, verification=verification).step_limit
-    fn = SimCampaignRun(mission, world, verification, limit,
+    fn = SimCampaignRun(mission, world, verification, limit, _ranges(None, binding), binding,
                         single_out=None if out is None else str(out))
     return fn(index, run_seeds(seed, index, index + 1)[0], keep)

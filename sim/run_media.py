@@ -30,9 +30,9 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from backends.mujoco_mission import SearchLook, SimMission, StepMeasure
 from primitives.navigation.map_picture import draw_map
 from primitives.world_map import Pose2D, WorldMap
-from sim.mission_backend import SearchLook, SimMission, StepMeasure
 from sim.recording import write_frames
 from sim.run_recording import RecordedFrame
 
@@ -184,10 +184,14 @@ def write_run_media(sm: SimMission, out_dir: Path, *, marks: Sequence[StepMark] 
     pictures = [("map: RGVG (blue), planned paths (red), driven path (green, true pose), "
                  f"obstacles seen (orange: {len(sm.move.seen)})", "map.png")]
     frames = []
-    if sm.looks and cv2.imwrite(str(out_dir / "template.png"),
-                                cv2.cvtColor(np.ascontiguousarray(sm.entry.image),
-                                             cv2.COLOR_RGB2BGR)):
-        frames.append((f"the template: catalogue image of {sm.world.target}", "template.png"))
+    target = getattr(sm.world, "target", None)
+    if sm.looks and target:
+        from sim.known_map import catalogue_entry
+
+        entry = catalogue_entry(sm.world, target)
+        if cv2.imwrite(str(out_dir / "template.png"),
+                       cv2.cvtColor(np.ascontiguousarray(entry.image), cv2.COLOR_RGB2BGR)):
+            frames.append((f"the template: catalogue image of {target}", "template.png"))
     for look in sm.looks:
         name = f"hand_{look.step:02d}_{look.shelf}.png"
         if _hand_frame(look, out_dir / name):

@@ -1,6 +1,8 @@
 """Every command of the README's "Using it" block, verbatim, from a fresh directory (issue 17):
 exit code and the files it writes. Long ones run with smaller counts (``--runs``, one worker);
-nothing else is changed. Slow tier: three MuJoCo runs and two small sim campaigns.
+nothing else is changed. ``aprim run my_mission.yaml --binding my.binding.yaml`` names files
+the reader writes, so it must fail cleanly (exit 2, one line). Slow tier: seven MuJoCo runs and
+two one-run sim campaigns.
 """
 
 from __future__ import annotations
@@ -22,6 +24,11 @@ SMALLER = {"10000": "300", "2000": "200", "50": "1", "20": "1"}
 #: per command (its first words): the exit code it must give and the files it must write
 EXPECT: list[tuple[str, tuple[int, ...], tuple[str, ...]]] = [
     ("aprim run --backend abstract", (0, 1), ("runs/a/trace.jsonl",)),
+    ("aprim run my_mission.yaml", (2,), ()),  # a template: the README's own placeholder names
+    ("aprim run examples/", (0,), ("runs/latest/report.html",)),
+    ("aprim run dock_charge", (0,), ("runs/latest/report.html",)),
+    ("aprim run deliver_through_door", (0,), ("runs/latest/report.html",)),
+    ("aprim run fetch_two", (0,), ("runs/latest/report.html",)),
     ("aprim run --replay", (1,), ("runs/lasso/report.html", "runs/lasso/run.mp4")),
     ("aprim run", (0,), ("runs/latest/report.html", "runs/latest/run.mp4",
                          "runs/latest/trace.jsonl", "runs/latest/map.png")),
@@ -76,7 +83,9 @@ def test_the_readme_block_is_what_this_test_knows() -> None:
 
 def test_every_readme_command_runs_verbatim(tmp_path: Path) -> None:
     env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "MUJOCO_GL": "egl"}
-    (tmp_path / "spec").symlink_to(ROOT / "spec")  # the README names files of the checkout
+    for name in ("spec", "examples"):  # the README names files of the checkout
+        if (ROOT / name).exists():
+            (tmp_path / name).symlink_to(ROOT / name)
     done = []
     for command in readme_commands():
         cmd = _smaller(command)
