@@ -7,7 +7,12 @@ this module checks which flags go with which backend and prints or writes the re
 from __future__ import annotations
 
 import argparse
+import json
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from aprim.cli_support import (
     EXIT_OK,
@@ -21,14 +26,35 @@ from aprim.cli_support import (
     workers_count,
     write_atomic_bytes,
 )
-from aprim.output_dir import claim_output_file
+from aprim.output_dir import claim_output_dir, claim_output_file, staged_output
 from spec.errors import Location, SpecError
+
+if TYPE_CHECKING:
+    from planner.world_summary import WorldCampaignResult
+    from spec.model import Mission
 
 __all__ = ["add_campaign"]
 
 
+@contextmanager
+def _staged_out(args: argparse.Namespace) -> Iterator[Path | None]:
+    """``--out DIR``: claimed before any run starts (a user's directory is refused unless
+    ``--force``; a file is refused), written into a temporary sibling, published at the end."""
+    if args.out is None:
+        yield None
+        return
+    target = claim_output_dir(args.out, force=args.force)
+    with staged_output(target) as tmp:
+        yield tmp
+
+
+def _shown(path: Path, staged: Path, given: str) -> Path:
+    """``path`` inside the staged directory, as the user will find it under ``--out``."""
+    return Path(given) / path.relative_to(staged)
+
+
 def _cmd_campaign(args: argparse.Namespace) -> int:
-    from planner.campaign import replay_schedule, run_campaign
+    from planner.campaign import replay_schedule
     from planner.fault_plans import load_fault_plan
     from spec.bundled import resolve_mission_path
     from spec.loader import load_mission
@@ -58,11 +84,31 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         if args.trace:
             print(f"trace written to {args.trace}")
         return EXIT_OK if r.ok else EXIT_REFUTED
+    if args.reports:
+        raise SpecError(Location("<arguments>"), "--reports", "only with --backend sim (an "
+                        "abstract run has no recording; its table and edges are in campaign.html)")
+    with _staged_out(args) as out:
+        return _abstract_campaign(args, mission, plan, out)
+
+
+def _abstract_campaign(args: argparse.Namespace, mission: Mission, plan: Any,
+                       out: Path | None) -> int:
+    from planner.campaign import run_campaign
+
     result = run_campaign(mission, args.runs, seed=args.seed,
                           workers=min(args.workers, args.runs),
                           backend=args.backend, engine=args.engine, fault_plan=plan,
                           unverified=args.unverified, step_limit=args.step_limit,
-                          progress=progress_bar(args.runs))
+                          progress=progress_bar(args.runs, "campaign", args.quiet, args.verbose))
+    if out is not None:
+        from planner.campaign_report import abstract_edge_counts, write_campaign_report
+
+        summary = result.to_dict()
+        summary["predicted_goal_rate"] = _markov_goal(mission, plan)
+        write_atomic_bytes(out / "campaign.json", (json.dumps(summary, indent=2) + "\n").encode())
+        page = write_campaign_report(out, summary, mission, abstract_edge_counts(summary))
+        if not args.quiet:
+            print(f"campaign report: {_shown(page, out, args.out)}", file=sys.stderr)
     if args.junit:
         write_atomic_bytes(Path(args.junit), result.to_junit().encode(), flag="--junit")
     if args.json:
@@ -73,7 +119,6 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 
 
 def _campaign_sim(args: argparse.Namespace) -> int:
-    from aprim.sim_campaign import replay_run, run_sim_campaign
     from backends.binding import load_binding
     from backends.bound import bind, find_binding
     from planner.verification import verify
@@ -96,12 +141,35 @@ def _campaign_sim(args: argparse.Namespace) -> int:
     if not v.allowed:
         print(f"campaign refused: {v.reason}")
         return v.exit_code
+    with _staged_out(args) as out:
+        return _sim_campaign(args, mission, world, binding, v, out)
+
+
+def _sim_campaign(args: argparse.Namespace, mission: Mission, world: Any, binding: Any,
+                  v: Any, out: Path | None) -> int:
+    from aprim.sim_campaign import replay_run, run_sim_campaign
+
     if args.run_index is not None:
         r = replay_run(mission, world, args.seed, args.run_index, args.keep_faults, v,
-                       args.step_limit, binding)
-        print(f"run {r.index} (seed {r.seed}, world {r.world}): {r.status}: {r.reason}")
-        kept = r.kept if r.kept is not None else range(len(r.faults))  # () is "none"
-        print(f"faults kept: {[r.faults[k] for k in kept]}")
+                       args.step_limit, binding, out=out)
+        kept = [r.faults[k] for k in (r.kept if r.kept is not None else range(len(r.faults)))]
+        if args.json:
+            print(json.dumps({"run": r.index, "seed": r.seed, "world": r.world,
+                              "status": r.status, "reason": r.reason, "clean": r.clean,
+                              "steps": r.steps, "sim_seconds": r.sim_seconds,
+                              "faults_kept": kept,
+                              "out": args.out}, indent=2))
+        else:
+            print(f"run {r.index} (seed {r.seed}, world {r.world}): {r.status}: {r.reason} "
+                  f"({r.steps} steps, {r.sim_seconds:.1f} s simulated)")
+            print(f"faults kept ({len(kept)} of {len(r.faults)}):"
+                  + ("" if kept else " none"))
+            for k, item in zip(r.kept if r.kept is not None else range(len(r.faults)), kept):
+                print(f"  {k}: " + ", ".join(
+                    f"{key} {val:.4g}" if isinstance(val, float) else f"{key} {val}"
+                    for key, val in item.items() if val is not None))
+            if out is not None:
+                print(f"report: {Path(args.out) / 'report.html'}")
         return 0 if r.clean else 1
     hint = (f"aprim campaign {mission.source} --backend sim --seed {args.seed}"
             + (f" --world {args.world}" if args.world else "")
@@ -109,8 +177,12 @@ def _campaign_sim(args: argparse.Namespace) -> int:
             + (" --unverified" if args.unverified else ""))
     result = run_sim_campaign(mission, world, args.runs, args.seed, verification=v,
                               workers=args.workers, engine=args.engine,
-                              step_limit=args.step_limit, progress=progress_bar(args.runs),
-                              replay_hint=hint, binding=binding)
+                              step_limit=args.step_limit,
+                              progress=progress_bar(args.runs, "sim campaign", args.quiet,
+                                                    args.verbose),
+                              replay_hint=hint, binding=binding, out=out, reports=args.reports)
+    if out is not None:
+        _write_sim_pages(out, result, mission, args.reports, args.quiet, args.out)
     if args.rates_out:
         text = result.rates.rates_yaml(mission.name, f"measured by: {hint} --runs {args.runs}")
         write_atomic_bytes(Path(args.rates_out), text.encode(), flag="--rates-out")
@@ -124,17 +196,59 @@ def _campaign_sim(args: argparse.Namespace) -> int:
     return result.exit_code()
 
 
+def _markov_goal(mission: Mission, plan: object) -> float | None:
+    """P(GOAL) of the absorbing Markov chain under the campaign's fault plan (30 % Fail by
+    default), or None when the plan is not a set of rates or the chain is too large."""
+    from planner.fault_plans import Rates as PlanRates
+    from proofs.markov import analyze
+    from proofs.rates import Rates
+
+    plan = plan if plan is not None else PlanRates.failure(0.3)
+    if not isinstance(plan, PlanRates):
+        return None
+    try:
+        return float(analyze(mission, Rates(default=plan.default,
+                                            primitives=plan.primitives)).p_goal)
+    except Exception:  # the prediction is an extra: a chain too large leaves it out
+        return None
+
+
+def _write_sim_pages(out: Path, result: WorldCampaignResult, mission: Mission,
+                     reports: bool, quiet: bool, given: str) -> None:
+    from planner.campaign_report import CampaignRunLink, trace_counts, write_campaign_report
+
+    links = []
+    for r in result.runs:
+        rel = f"runs/run-{r.index:04d}"
+        if (out / rel / "trace.jsonl").is_file():
+            report = f"{rel}/report.html" if reports and (out / rel / "report.html").is_file() \
+                else None
+            links.append(CampaignRunLink(r.index, f"{rel}/trace.jsonl", report))
+    summary = result.to_dict()
+    write_atomic_bytes(out / "campaign.json", (json.dumps(summary, indent=2) + "\n").encode())
+    page = write_campaign_report(out, summary, mission, trace_counts(out, links), links)
+    if not quiet:
+        print(f"campaign report: {_shown(page, out, given)} ({len(links)} run traces under "
+              f"{Path(given) / 'runs'})",
+              file=sys.stderr)
+
+
 def add_campaign(sub: Subparsers) -> None:
     p = sub.add_parser("campaign", help="run many missions with injected failures",
-                       description="Run N seeded missions with random failures on the abstract "
-                       "backend; report outcomes, GOAL rate with its 95% interval, edge coverage "
-                       "and shrunk violations.")
+                       description="Run N seeded missions with random failures, on the "
+                       "abstract backend (contract-faithful primitives, a fault plan) or in "
+                       "MuJoCo (--backend sim: random worlds and faults drawn from the seed); "
+                       "report outcomes, the GOAL rate with its 95%% interval, edge coverage and "
+                       "shrunk violations with the command that replays each.")
     p.add_argument("mission", nargs="?", default="book_fetch",
                    help="mission file, or the name of a bundled mission (default: book_fetch)")
-    p.add_argument("--runs", type=positive_int, default=1000)
-    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--runs", type=positive_int, default=1000,
+                   help="number of runs (default: 1000)")
+    p.add_argument("--seed", type=seed, default=0,
+                   help="campaign seed: every run's seed, world and faults follow from it "
+                   "(default: 0)")
     p.add_argument("--workers", type=workers_count, default=1,
-                   help="worker processes (at most 64, and never more than the runs)")
+                   help="worker processes (default: 1; at most 64, and never more than the runs)")
     p.add_argument("--backend", choices=("abstract", "sim"), default="abstract",
                    help="abstract (default): contract-faithful primitives; sim: MuJoCo runs "
                    "with random worlds and faults drawn from the seed")
@@ -151,12 +265,23 @@ def add_campaign(sub: Subparsers) -> None:
     p.add_argument("--faults", metavar="PLAN", help="fault plan file (default: 30%% Fail each)")
     p.add_argument("--unverified", action="store_true",
                    help="run even if the mission does not prove (marks every trace)")
-    p.add_argument("--step-limit", type=positive_int, metavar="N")
+    p.add_argument("--step-limit", type=positive_int, metavar="N",
+                   help="stop each run after N primitive runs (default: the model's bound)")
     p.add_argument("--replay-schedule", metavar="OUTCOMES",
                    help="run once with this outcome schedule, e.g. ok,fail,ok (with --seed)")
     p.add_argument("--trace", metavar="FILE", help="with --replay-schedule: write the trace here")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--junit", metavar="FILE", help="also write a JUnit XML report")
+    p.add_argument("--out", metavar="DIR",
+                   help="write campaign.json and campaign.html (outcomes, GOAL rate beside the "
+                   "Markov prediction, edge coverage on the table, shrunk violations) into DIR; "
+                   "sim: also every run's trace under DIR/runs/; with --run-index: that run's "
+                   "whole run directory (trace, video, report.html)")
+    p.add_argument("--reports", action="store_true",
+                   help="sim, with --out: keep every run's recording and report.html too "
+                   "(slower: each run renders its video)")
+    p.add_argument("--force", action="store_true",
+                   help="write into an existing directory aprim did not make (its files stay)")
     p.add_argument("--rates-out", metavar="FILE",
                    help="sim: write the measured outcome rates and durations as a rates file "
                    "for 'aprim analyze --rates'")

@@ -6,6 +6,7 @@ The sim path is in :mod:`aprim.sim_run`, the abstract one in :mod:`planner.abstr
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -26,16 +27,25 @@ def _cmd_replay(args: argparse.Namespace) -> int:
         result = replay_sim(args.trace)
     else:
         result = replay(args.trace)
-    print(result.summary_text())
+    if args.json:
+        print(json.dumps({"status": result.status.value, "steps": result.steps,
+                          "run_status": result.run_status.value, "step": result.step,
+                          "field": result.field or None, "recorded": result.recorded,
+                          "replayed": result.replayed,
+                          "location": None if result.location is None else str(result.location)},
+                         indent=2, default=str))
+    else:
+        print(result.summary_text())
     return result.exit_code()
 
 
 def add_replay(sub: Subparsers) -> None:
     p = sub.add_parser("replay", help="re-run a recorded trace and report the first divergence",
                        description="Re-run a trace written by 'aprim run' (abstract or MuJoCo: "
-                       "the same mission, world, seed and fault plan) and report the first "
-                       "step that differs.")
-    p.add_argument("trace", help="a JSON-lines trace written by a run")
+                       "the same mission, world, seed and fault plan), compare it step by step and "
+                       "report the first step that differs (exit 0: identical, 1: diverged).")
+    p.add_argument("trace", help="a JSON-lines trace written by a run (abstract or MuJoCo)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(func=_cmd_replay)
 
 
@@ -62,6 +72,14 @@ def _run_abstract(args: argparse.Namespace) -> int:
                            step_limit=args.step_limit, trace_path=tmp / "trace.jsonl")
     trace = Path(args.out) / "trace.jsonl"
     r = run.result
+    if args.json:
+        print(json.dumps({"status": r.status.value, "reason": r.reason, "steps": r.steps,
+                          "seed": r.seed, "verified": r.verified, "trace": str(trace),
+                          "records": [{"step": rec.index, "row": rec.row,
+                                       "primitive": rec.primitive, "param": rec.param,
+                                       "outcome": rec.outcome.value, "next": rec.next_row}
+                                      for rec in r.records]}, indent=2))
+        return EXIT_OK if r.status.value == "goal" else EXIT_REFUTED
     for rec in r.records:
         label = f"{rec.primitive}({rec.param})" if rec.param else rec.primitive
         nxt = "" if rec.next_row is None else f" -> row {rec.next_row}"
@@ -77,23 +95,27 @@ def _run_sim(args: argparse.Namespace) -> int:
                           replay=args.replay, unverified=args.unverified,
                           step_limit=args.step_limit, out=Path(args.out),
                           binding=args.binding, force=args.force)
-    return sim_run_main(job, stream=sys.stderr, stdout=sys.stdout)
+    return sim_run_main(job, stream=sys.stderr, stdout=sys.stdout, quiet=args.quiet,
+                        as_json=args.json)
 
 
 def add_run(sub: Subparsers) -> None:
     p = sub.add_parser("run", help="check, plan and execute a mission (in MuJoCo by default)",
                        description="Check the mission, then run it with the decision program. "
                        "--backend sim (default) executes every primitive in MuJoCo and writes "
-                       "OUT/trace.jsonl, check.json, map.png, hand-camera frames, run.gif and "
+                       "OUT/trace.jsonl, check.json, map.png, hand-camera frames, run.mp4 and "
                        "report.html; --backend abstract runs contract-faithful primitives under "
                        "a planner fault plan and writes the trace.")
     p.add_argument("mission", nargs="?", default=None,
                    help="mission file or bundled name (default: book_fetch, or the "
                    "counterexample's mission with --replay)")
-    p.add_argument("--backend", choices=("sim", "abstract"), default="sim")
+    p.add_argument("--backend", choices=("sim", "abstract"), default="sim",
+                   help="sim (default): every primitive in MuJoCo; abstract: contract-faithful "
+                   "primitives under a planner fault plan (fast, no physics)")
     p.add_argument("--world", metavar="WORLD",
                    help="world file or shipped world name (sim; default: office)")
-    p.add_argument("--seed", type=seed, default=0)
+    p.add_argument("--seed", type=seed, default=0,
+                   help="seed of every random choice of the run (default: 0)")
     p.add_argument("--faults", metavar="PLAN",
                    help="fault plan: sim-faults YAML for sim (docs/mission.md), a planner plan "
                    "for abstract (default: nominal robot / 30%% Fail each)")
@@ -103,9 +125,14 @@ def add_run(sub: Subparsers) -> None:
     p.add_argument("--binding", metavar="FILE",
                    help="sim: the binding (primitive implementations, world predicates; "
                    "docs/spec-format.md) — default: MISSION.binding.yaml beside the mission")
-    p.add_argument("--unverified", action="store_true")
-    p.add_argument("--step-limit", type=positive_int, metavar="N")
-    p.add_argument("--out", metavar="DIR", default="runs/latest")
+    p.add_argument("--unverified", action="store_true",
+                   help="run even if the mission does not prove (the trace and report say so)")
+    p.add_argument("--step-limit", type=positive_int, metavar="N",
+                   help="stop after N primitive runs (default: the proved bound of the model)")
+    p.add_argument("--out", metavar="DIR", default="runs/latest",
+                   help="run directory to write (default: runs/latest)")
     p.add_argument("--force", action="store_true",
                    help="write into an existing directory aprim did not make (its files stay)")
+    p.add_argument("--json", action="store_true",
+                   help="print the result as JSON on stdout (progress stays on stderr)")
     p.set_defaults(func=_cmd_run)

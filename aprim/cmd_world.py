@@ -56,6 +56,15 @@ def _cmd_plan_path(args: argparse.Namespace) -> int:
     radius = footprint_radius(DESCRIPTION)
     with staged_file(target) as tmp:
         result = plan_path_picture(world_map, start, goal, tmp, robot_radius=radius)
+    if args.json:
+        import json
+
+        print(json.dumps({"status": result.status.value, "reason": result.reason,
+                          "waypoints": [list(map(float, w)) for w in result.waypoints],
+                          "length_m": result.length if result.ok else None,
+                          "min_clearance_m": result.min_clearance if result.ok else None,
+                          "robot_radius_m": radius, "picture": args.out}, indent=2))
+        return EXIT_OK if result.ok else EXIT_REFUTED
     print(f"{result.status.value}: {result.reason or 'path found'}")
     if result.ok:
         print(f"  {len(result.waypoints)} waypoints, length {result.length:.2f} m, "
@@ -68,10 +77,13 @@ def add_plan_path(sub: Subparsers) -> None:
     p = sub.add_parser("plan-path", help="plan MOVE_TO's path on the RGVG and draw it",
                        description="Plan on the Reduced Generalized Voronoi Graph of the map the "
                        "robot is given and write a top-down picture: map, GVG, RGVG, path.")
-    p.add_argument("world", nargs="?", default="office")
+    p.add_argument("world", nargs="?", default="office",
+                   help="world file or shipped world name (default: office)")
     p.add_argument("--from", dest="start", default="start", metavar="PLACE",
                    help="start, goal, a shelf name, or x,y[,yaw] (default: start)")
     p.add_argument("--to", dest="goal", default="goal", metavar="PLACE",
                    help="start, goal, a shelf name, or x,y[,yaw] (default: goal)")
-    p.add_argument("--out", default="map.png", metavar="PNG")
+    p.add_argument("--out", default="map.png", metavar="PNG",
+                   help="picture to write (default: map.png)")
+    p.add_argument("--json", action="store_true", help="print the path as JSON")
     p.set_defaults(func=_cmd_plan_path)

@@ -64,9 +64,11 @@ def run_in_sim(mission: Mission, world: World, *, binding: BindingArg = None, se
                executor: Executor | None = None, unverified: bool = False,
                step_limit: int | None = None, out: Path | None = None,
                check: dict[str, Any] | None = None, record_every: float | None = 0.4,
-               progress: Callable[[str], None] | None = None) -> SimRun:
+               progress: Callable[[str], None] | None = None,
+               trace_out: Path | None = None) -> SimRun:
     """Execute ``mission`` once in MuJoCo through its binding (``binding``, else the file
-    beside the mission); with ``out``, write the run directory there. Raises
+    beside the mission); with ``out``, write the run directory there; with only
+    ``trace_out``, write just the trace there (what a sim campaign keeps of a run). Raises
     :class:`spec.errors.SpecError` (located) when the binding cannot serve the mission."""
     f = faults or SimFaults()
     bound = binding if isinstance(binding, BoundMission) else bind(mission, world, binding)
@@ -83,6 +85,9 @@ def run_in_sim(mission: Mission, world: World, *, binding: BindingArg = None, se
                                  done_text=bound.done_text)
         status = result.status.value if conf.ok else "violation"
         report = None
+        if out is None and trace_out is not None:
+            trace_out.parent.mkdir(parents=True, exist_ok=True)
+            write_trace(trace_out, _header(ex, result, sm, f, pattern), ex.mission, result)
         if out is not None:
             report = _write_run_dir(out, ex, result, sm, f, pattern, check, conf, status,
                                     truth)
@@ -92,26 +97,36 @@ def run_in_sim(mission: Mission, world: World, *, binding: BindingArg = None, se
         sm.close()
 
 
-def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f: SimFaults,
-                   pattern: ForcedPattern | None, check: dict[str, Any] | None,
-                   conf: Conformance, status: str, truth: dict[str, Any]) -> Path:
-    import json
-
-    from sim.run_media import write_run_media
-
-    out.mkdir(parents=True, exist_ok=True)
+def _header(ex: Executor, result: RunResult, sm: SimMission, f: SimFaults,
+            pattern: ForcedPattern | None) -> TraceHeader:
     plan = sim_faults_to_json(f)
     plan["world"] = sm.world.name
     plan["world_file"] = str(sm.world.source)  # for aprim replay (aprim.sim_replay)
     if pattern is not None:
         plan["pattern"] = {"outcomes": list(pattern.outcomes), "loop_start": pattern.loop_start}
-    header = TraceHeader.for_run(ex.mission, result, fault_plan=plan, backend="sim",
-                                 unverified=not ex.verification.verified,
-                                 verification=ex.verification.reason, step_limit=ex.step_limit)
-    write_trace(out / "trace.jsonl", header, ex.mission, result)
+    return TraceHeader.for_run(ex.mission, result, fault_plan=plan, backend="sim",
+                               unverified=not ex.verification.verified,
+                               verification=ex.verification.reason, step_limit=ex.step_limit)
+
+
+def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f: SimFaults,
+                   pattern: ForcedPattern | None, check: dict[str, Any] | None,
+                   conf: Conformance, status: str, truth: dict[str, Any]) -> Path:
+    import json
+
+    from sim.run_media import StepMark, write_run_media
+
+    out.mkdir(parents=True, exist_ok=True)
+    write_trace(out / "trace.jsonl", _header(ex, result, sm, f, pattern), ex.mission, result)
     if check is not None:
         write_atomic(out / "check.json", json.dumps(check, indent=2) + "\n")
-    media = write_run_media(sm, out)
+    marks, clock = [], 0.0  # the video's banner names the trace's steps
+    for rec in result.records:
+        start = float(rec.notes.get("sim_start", clock)) if rec.notes else clock
+        label = rec.primitive + (f"({rec.param})" if rec.param else "")
+        marks.append(StepMark(rec.index, rec.row, label, start, start + max(rec.sim_time, 0.0)))
+        clock = start + max(rec.sim_time, 0.0)
+    media = write_run_media(sm, out, marks=marks)
     summary = {"status": status, "executor_status": result.status.value,
                "conformance": {"ok": conf.ok, "summary": conf.summary()}, "truth": truth,  # the binding's reading of the world at the end
                "sim_seconds": sm.sim_time(), "world": sm.world.name,
@@ -139,6 +154,9 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
     forced = sm.injector.forced
     if forced:
         notes.append("forced: " + ", ".join(f"run {k} {o} at {t:.1f} s" for k, o, t in forced))
+    first_plan = None if result.plan is None else tuple(result.plan.rows)
     return write_run_report(out, ReportInputs(check=check, pictures=media.pictures,
                                               frames=media.frames, video=media.video,
-                                              notes=tuple(notes), status=status))
+                                              notes=tuple(notes), status=status,
+                                              timing=media.timing, mission=ex.mission,
+                                              plan=first_plan))

@@ -239,7 +239,8 @@ class CampaignResult:
             lines.append(f"LOST {self.lost} of {self.requested} runs: their worker process "
                          "died twice; they are not counted above")
         for f in self.failures:
-            lines.append(f"FAILED {f.count}x {f.status} {f.check} at row {f.row}: {f.reason}")
+            where = f"at row {f.row}" if f.row >= 0 else "over the whole run"
+            lines.append(f"FAILED {f.count}x {f.status} {f.check} {where}: {f.reason}")
             lines.append(f"  shrunk from {f.original_steps} to {f.steps} steps, schedule "
                          f"'{render_schedule(f.schedule)}'; replay with:")
             lines.append(f"  {f.command}")

@@ -102,10 +102,13 @@ def write_out_dir(report: CheckReport, out: Path, smtlib: dict[str, str]) -> lis
     for file, text in certificate_files(report).items():  # scripts and their manifest
         (out / file).write_text(text)
     for v in report.verdicts:
+        # a proved obligation's trace shows that something can happen (a witness); a
+        # refuted one's shows that the property fails (a counterexample)
+        kind = "witness" if v.status.value == "proved" else "counterexample"
         for i, t in enumerate(v.traces):
             cex = {"mission": report.mission.name, "source": report.mission.source,
                    "obligation": v.obligation, "trace": trace_json(t)}
-            (out / f"counterexample-{_safe(v.obligation)}-{i}.json").write_text(
+            (out / f"{kind}-{_safe(v.obligation)}-{i}.json").write_text(
                 json.dumps(cex, indent=2) + "\n")
     return sorted(out.iterdir())
 
