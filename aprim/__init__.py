@@ -18,9 +18,10 @@ from spec.errors import Location, MissionError, SpecError
 
 if TYPE_CHECKING:
     from proofs.verdict import CheckReport
+    from repair import RepairResult
     from spec.model import Mission
 
-__all__ = ["Location", "MissionError", "SpecError", "__version__", "check", "load"]
+__all__ = ["Location", "MissionError", "SpecError", "__version__", "check", "load", "repair"]
 
 __version__ = "0.1.0"
 
@@ -42,3 +43,16 @@ def check(mission: Mission | str | Path, *, engine: str = "z3",
     if not isinstance(mission, _Mission):
         mission = load(mission)
     return _check(mission, engine=engine, timeout=timeout)
+
+
+def repair(mission: Mission | str | Path, *, max_edits: int = 10, contracts: bool = False,
+           all_alternatives: bool = False) -> RepairResult:
+    """A minimum-cost set of table edits after which every obligation proves (see
+    docs/repair.md); the result carries a status, the edits and the check of the repaired text."""
+    from repair import repair as _repair
+    from spec.model import Mission as _Mission
+
+    if not isinstance(mission, _Mission):
+        mission = load(mission)
+    return _repair(mission, max_edits=max_edits, contracts=contracts,
+                   all_alternatives=all_alternatives)

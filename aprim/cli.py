@@ -14,7 +14,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Sequence
 
-from aprim import cmd_campaign, cmd_check, cmd_models, cmd_run, cmd_world
+from aprim import cmd_campaign, cmd_check, cmd_models, cmd_repair, cmd_run, cmd_world
 from aprim.cli_support import (
     EXIT_OK,
     EXIT_REFUTED,
@@ -30,6 +30,7 @@ __all__ = ["EXIT_OK", "EXIT_REFUTED", "EXIT_UNKNOWN", "EXIT_USAGE", "build_parse
 # in the order ``aprim --help`` lists them
 _COMMANDS: tuple[Callable[[Subparsers], None], ...] = (
     cmd_check.add_check,
+    cmd_repair.add_repair,
     cmd_run.add_run,
     cmd_campaign.add_campaign,
     cmd_run.add_replay,
