@@ -96,7 +96,7 @@ def _why_none(search: SearchResult, max_edits: int) -> str:
             if stuck:
                 parts.append(f"; counterexample {stuck[0].counterexample} depends on no row "
                              "slot repair may change")
-            if v.core:
+            if v.core and "forced by" not in v.message:
                 parts.append(f"; it is forced by the contracts {', '.join(v.core)}, which "
                              "repair does not edit (--contracts lets it weaken a pre)")
         else:
