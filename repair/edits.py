@@ -168,9 +168,8 @@ def edit_space(mission: Mission, costs: Costs = Costs(), *, budget: int = 3,
     """The candidate edits of ``mission``.
 
     Successor targets (``ok``/``fail``/``exhausted``): with ``targets="recovery"`` (the
-    default) the GIVEUP rows and the rows without a precondition (recovery rows such as
-    "MOVE_TO START", decision rows such as CHANGE), so that the space grows linearly with the
-    table; with ``targets="all"`` every action and decision row as well. GOAL is never a
+    default) the GIVEUP rows and the action rows without a precondition (recovery rows such
+    as "MOVE_TO START"), so that the space grows linearly with the table; with ``targets="all"`` every action and decision row as well. GOAL is never a
     target (jumping to GOAL would skip the work the table describes) and neither is START.
     """
     if targets not in ("recovery", "all"):
@@ -180,7 +179,8 @@ def edit_space(mission: Mission, costs: Costs = Costs(), *, budget: int = 3,
     giveups = [r.id for r in mission.rows if r.kind is RowKind.GIVEUP]
     workers = [r.id for r in mission.rows if r.kind in (RowKind.ACTION, RowKind.DECISION)]
     if targets == "recovery":
-        workers = [r for r in workers if mission.row(r).pre is None]
+        workers = [r for r in workers
+                   if mission.row(r).pre is None and mission.row(r).kind is RowKind.ACTION]
     goals = sorted(set(giveups) | set(workers))
     by_row: dict[int, tuple[Edit, ...]] = {}
     for row in mission.rows:

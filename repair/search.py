@@ -218,11 +218,13 @@ class _Encoding:
     def minimum(self) -> tuple[Edit, ...] | None:
         opt = z3.Optimize()
         opt.add(*self.structure(), *(c for _, c in self.clauses))
-        opt.minimize(self.cost())
-        # among equal-cost repairs prefer budgets to cutting a retry off (a lexicographic
-        # second objective; it never changes the minimum cost)
-        opt.minimize(z3.Sum([z3.If(s, _TIE_BREAK[e.kind], 0) for e, s in self.sel.items()])
-                     if self.sel else z3.IntVal(0))
+        # MaxSAT: each selected edit costs its cost; among equal-cost repairs prefer budgets
+        # to cutting a retry off (a second, lexicographically later objective)
+        for e, s in self.sel.items():
+            opt.add_soft(z3.Not(s), e.cost, id="cost")
+        for e, s in self.sel.items():
+            if _TIE_BREAK[e.kind]:
+                opt.add_soft(z3.Not(s), _TIE_BREAK[e.kind], id="tie")
         if opt.check() != z3.sat:
             return None
         return self._chosen(opt.model())

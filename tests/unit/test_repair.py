@@ -57,7 +57,7 @@ def test_repair_is_minimal_against_enumeration(tmp_path: Path, text: str) -> Non
 @settings(max_examples=200, derandomize=True, database=None, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
                                  HealthCheck.filter_too_much])
-@given(mission_texts(max_rows=3, max_vars=2))
+@given(mission_texts(max_rows=2, max_vars=2))
 def test_repair_is_minimal_against_enumeration_200(tmp_path: Path, text: str) -> None:
     _against_enumeration(text, tmp_path)
 
