@@ -3,7 +3,8 @@ exhaustive baseline (every edit set in order of cost, each checked) where that f
 
 The missions are bench/check_scaling.py's seeded fetch-segment chains with the retry budget
 taken off ``k`` randomly chosen rows (so ``k`` Fail cycles can repeat forever); the table of
-11 rows is the paper's Table 1 as printed. Prints, per size: rows, candidate edits, the
+11 rows are the paper's Table 1 as printed (cost 5) and, first, ``book_fetch.yaml`` with row
+5's budget taken off (cost 1), where the baseline finishes. Prints, per size: rows, candidate edits, the
 repair's cost, its checks and seconds (search + the from-scratch check of the patched text),
 the exhaustive baseline's seconds (or ``>cap`` with the number of edit sets it checked) and
 the ratio baseline / repair.
@@ -74,8 +75,14 @@ def main() -> None:
           f"{'exhaustive s':>13} {'sets':>7} {'ratio':>8}")
     tmp = ROOT / "bench" / ".repair_tmp"
     tmp.mkdir(exist_ok=True)
-    for size in args.sizes:
-        if size <= 11:
+    cases: list[tuple[str, int]] = [("one", 11)] if 11 in args.sizes else []
+    cases += [("size", size) for size in args.sizes]
+    for case, size in cases:
+        if case == "one":  # book_fetch.yaml with row 5's budget taken off: cost 1
+            text = (ROOT / "spec" / "missions" / "book_fetch.yaml").read_text()
+            path = tmp / "book_fetch_one.yaml"
+            path.write_text(text.replace("fail: 5, retries: 3, exhausted: 9", "fail: 5"))
+        elif size <= 11:
             path = ROOT / "spec" / "missions" / "book_fetch_table1.yaml"
         else:
             path = tmp / f"broken_{size}.yaml"
