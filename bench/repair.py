@@ -17,6 +17,7 @@ import argparse
 import random
 import re
 import sys
+import tempfile
 import time
 from itertools import combinations
 from pathlib import Path
@@ -71,10 +72,13 @@ def main() -> None:
     parser.add_argument("--sizes", type=int, nargs="*", default=[11, 100, 1000])
     parser.add_argument("--seed", type=int, default=7)
     args = parser.parse_args()
-    print(f"{'rows':>6} {'edits':>6} {'cost':>5} {'checks':>6} {'repair s':>9} "
+    print(f"{'mission':<14} {'rows':>6} {'edits':>6} {'cost':>5} {'checks':>6} {'repair s':>9} "
           f"{'exhaustive s':>13} {'sets':>7} {'ratio':>8}")
-    tmp = ROOT / "bench" / ".repair_tmp"
-    tmp.mkdir(exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="aprim-bench-repair-") as where:
+        _run(args, Path(where))
+
+
+def _run(args: argparse.Namespace, tmp: Path) -> None:
     cases: list[tuple[str, int]] = [("one", 11)] if 11 in args.sizes else []
     cases += [("size", size) for size in args.sizes]
     for case, size in cases:
@@ -97,11 +101,9 @@ def main() -> None:
             assert base_cost == result.cost, (base_cost, result.cost)
         cell = f">{args.cap:g}" if base is None else f"{base:.2f}"
         ratio = (f">{args.cap / seconds:.1f}x" if base is None else f"{base / seconds:.1f}x")
-        print(f"{len(mission.rows):>6} {n_edits:>6} {result.cost:>5} {result.checks:>6} "
+        label = ("book_fetch-r5" if case == "one" else "table1" if size <= 11 else "chain")
+        print(f"{label:<14} {len(mission.rows):>6} {n_edits:>6} {result.cost:>5} {result.checks:>6} "
               f"{seconds:>9.2f} {cell:>13} {sets:>7} {ratio:>8}", flush=True)
-        if path.parent == tmp:
-            path.unlink()
-    tmp.rmdir()
 
 
 if __name__ == "__main__":
