@@ -85,10 +85,15 @@ def _why_none(search: SearchResult, max_edits: int) -> str:
     names = search.unsat_obligations
     failing = {v.obligation: v for v in search.original.failed()}
     if names:
-        name = names[0]
+        # explain by the group member the unedited mission refutes with a core, if any
+        ranked = sorted(names, key=lambda n: (n not in failing,
+                                              not (failing.get(n) and failing[n].core)))
+        name = ranked[0]
         v = failing.get(name) or next(
             (x for x in search.last.failed() if x.obligation == name), None)
-        parts = [f"no edit within the edit space closes obligation '{name}'"]
+        others = [n for n in names if n != name]
+        keep = f" without losing '{others[0]}'" if others else ""
+        parts = [f"no edit within the edit space closes obligation '{name}'{keep}"]
         if v is not None:
             parts.append(f": {v.message}")
             stuck = [c for c in search.conflicts if c.obligation == name and not c.add

@@ -135,6 +135,27 @@ _TIE_BREAK = {EditKind.RETRIES: 0, EditKind.EXHAUSTED: 1, EditKind.COUNTER: 2,
               EditKind.WEAKEN_PRE: 6}
 
 
+_EDGES = frozenset({"ok", "fail", "exhausted"})
+
+
+def goal_cut(mission: Mission, space: EditSpace, candidate: tuple[Edit, ...]) -> Conflict | None:
+    """When the edited table's graph no longer reaches GOAL, the clause that rules this out:
+    the rows ``R`` it reaches are closed under its edges, so every repair must give a row of
+    ``R`` an edge leaving ``R`` or drop an edge edit the candidate made there (``reachable``
+    needs a path to GOAL, and no path leaves a closed set). None when GOAL is reachable."""
+    edited = apply_edits(mission, candidate, space.budget)
+    rows = reachable_rows(edited)
+    if any(edited.row(r).kind is RowKind.GOAL for r in rows):
+        return None
+    chosen = set(candidate)
+    near = [e for e in space.on_rows(rows) if e.field in _EDGES]
+    add = tuple(e for e in near if e not in chosen and e.value not in rows)
+    drop = tuple(e for e in near if e in chosen)
+    return Conflict("reachable", "table graph without a path to GOAL (rows reachable from "
+                    f"START: {' '.join(map(str, sorted(rows)))})", "GOAL is not reachable",
+                    (), add, drop, candidate, False)
+
+
 class _Encoding:
     """Selector booleans for the edits met so far, and the clauses over them."""
 
@@ -143,8 +164,6 @@ class _Encoding:
         self.max_edits = max_edits
         self.sel: dict[Edit, z3.BoolRef] = {}
         self.clauses: list[tuple[str, z3.BoolRef]] = []
-        self.reach: list[z3.BoolRef] = []
-        self.reach = self.goal_reachable()
 
     def var(self, e: Edit) -> z3.BoolRef:
         if e not in self.sel:
@@ -158,47 +177,8 @@ class _Encoding:
         lits = [self.var(e) for e in c.add] + [z3.Not(self.var(e)) for e in c.drop]
         self.clauses.append((c.obligation, z3.Or(*lits) if lits else z3.BoolVal(False)))
 
-    def goal_reachable(self) -> list[z3.BoolRef]:
-        """GOAL reachable along the edited table's edges: necessary for the ``reachable``
-        obligation, so sound to require of every candidate (levels rule out cyclic support)."""
-        m = self.space.mission
-        edits = [e for e in self.space.edits() if e.field in ("ok", "fail", "exhausted")]
-        for e in edits:
-            self.var(e)
-        incoming: dict[int, list[z3.BoolRef]] = {r.id: [] for r in m.rows}
-        reach = {r.id: z3.Bool(f"reach{r.id}") for r in m.rows}
-        level = {r.id: z3.Int(f"level{r.id}") for r in m.rows}
-
-        def edge(src: int, dst: int, present: z3.BoolRef) -> None:
-            if m.has_row(dst):
-                incoming[dst].append(z3.And(present, reach[src], level[src] < level[dst]))
-
-        by_slot: dict[tuple[int, str], list[Edit]] = {}
-        for e in edits:
-            by_slot.setdefault(e.slot, []).append(e)
-        for row in m.rows:
-            if row.terminal:
-                continue
-            for name in ("ok", "fail", "exhausted"):
-                alts = by_slot.get((row.id, name), [])
-                current = getattr(row, name)
-                if current is not None:
-                    edge(row.id, current, z3.Not(z3.Or(*[self.sel[e] for e in alts]))
-                         if alts else z3.BoolVal(True))
-                for e in alts:
-                    assert isinstance(e.value, int)
-                    edge(row.id, e.value, self.sel[e])
-        out: list[z3.BoolRef] = []
-        for row in m.rows:
-            if row.kind is RowKind.START:
-                out.append(reach[row.id])
-            else:
-                out.append(z3.Implies(reach[row.id], z3.Or(*incoming[row.id])))
-        out.append(z3.Or(*[reach[r.id] for r in m.rows if r.kind is RowKind.GOAL]))
-        return out
-
     def structure(self) -> list[z3.BoolRef]:
-        out: list[z3.BoolRef] = list(self.reach)
+        out: list[z3.BoolRef] = []
         slots: dict[tuple[int, str], list[z3.BoolRef]] = {}
         for e, s in self.sel.items():
             slots.setdefault(e.slot, []).append(s)
@@ -243,15 +223,17 @@ class _Encoding:
         return z3.Not(z3.And(*[s if e in chosen else z3.Not(s) for e, s in self.sel.items()]))
 
     def unsat_alone(self) -> tuple[str, ...]:
-        """Obligations whose clauses alone admit no edit set."""
+        """The smallest group (one, then two obligations) whose clauses alone admit no edit
+        set; empty when only all of them together do."""
         names = sorted({o for o, _ in self.clauses})
-        out = []
-        for name in names:
+        groups = [(n,) for n in names] + [(x, y) for i, x in enumerate(names)
+                                          for y in names[i + 1:]]
+        for group in groups:
             s = z3.Solver()
-            s.add(*self.structure(), *(c for o, c in self.clauses if o == name))
+            s.add(*self.structure(), *(c for o, c in self.clauses if o in group))
             if s.check() == z3.unsat:
-                out.append(name)
-        return tuple(out)
+                return group
+        return ()
 
 
 def cegar(mission: Mission, space: EditSpace, checker: Checker, *, max_edits: int,
@@ -276,12 +258,24 @@ def cegar(mission: Mission, space: EditSpace, checker: Checker, *, max_edits: in
                 enc.add(c)
         return report
 
+    def cheapest() -> tuple[Edit, ...] | None:
+        """The optimum, after cutting off candidates whose table graph loses GOAL."""
+        while True:
+            found = enc.minimum()
+            if found is None:
+                return None
+            cut = goal_cut(mission, space, found)
+            if cut is None:
+                return found
+            conflicts.append(cut)
+            enc.add(cut)
+
     original = run(())
     last = original
     candidate: tuple[Edit, ...] | None = ()
     if not original.all_proved:
         while True:
-            candidate = enc.minimum()
+            candidate = cheapest()
             if candidate is None:
                 break
             last = run(candidate)
