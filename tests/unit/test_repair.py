@@ -129,7 +129,9 @@ def test_unrepairable_mission_says_which_obligation_and_why() -> None:
 
 
 def test_proved_mission_needs_nothing() -> None:
-    result = repair(load_mission(MISSIONS / "book_fetch.yaml"))
+    import aprim
+
+    result = aprim.repair("book_fetch")  # the façade, by bundled name
     assert result.status is RepairStatus.NOTHING and not result.edits and result.exit_code() == 0
 
 
