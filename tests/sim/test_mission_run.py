@@ -33,6 +33,7 @@ def _aprim(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
                           cwd=cwd, env=env, timeout=900)
 
 
+@pytest.mark.slow  # long: make test runs it, make test-fast skips it
 def test_aprim_run_without_arguments_fetches_the_book(tmp_path: Path) -> None:
     done = _aprim("run", cwd=tmp_path)
     assert done.returncode == 0, done.stdout + done.stderr
@@ -51,9 +52,9 @@ def test_aprim_run_without_arguments_fetches_the_book(tmp_path: Path) -> None:
     assert all(c["passed"] for s in trace.steps for c in s["monitor"])
     assert all("notes" in s for s in trace.steps if s["primitive"] not in ("START", "CHANGE"))
     run = json.loads((out / "run.json").read_text())
-    assert run["truth"]["on_desk"] is True and run["truth"]["holding"] is False
+    assert run["truth"]["done"] is True and run["truth"]["holding"] is False
     assert run["conformance"]["ok"] is True
-    assert "book on the desk: True" in done.stdout
+    assert "done in the world (on_surface(object=target, surface=desk)): True" in done.stdout
     html = (out / "report.html").read_text()
     for name in ("map.png", "hand_01_shelf_a.png", "hand_03_shelf_b.png", "run.gif"):
         assert (out / name).stat().st_size > 1000, name
