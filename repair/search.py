@@ -164,6 +164,8 @@ class _Encoding:
         self.max_edits = max_edits
         self.sel: dict[Edit, z3.BoolRef] = {}
         self.clauses: list[tuple[str, z3.BoolRef]] = []
+        self.reach: list[z3.BoolRef] = []
+        self.reach = self.goal_reachable()
 
     def var(self, e: Edit) -> z3.BoolRef:
         if e not in self.sel:
@@ -177,8 +179,47 @@ class _Encoding:
         lits = [self.var(e) for e in c.add] + [z3.Not(self.var(e)) for e in c.drop]
         self.clauses.append((c.obligation, z3.Or(*lits) if lits else z3.BoolVal(False)))
 
-    def structure(self) -> list[z3.BoolRef]:
+    def goal_reachable(self) -> list[z3.BoolRef]:
+        """GOAL reachable along the edited table's edges: necessary for the ``reachable``
+        obligation, so sound to require of every candidate (levels rule out cyclic support)."""
+        m = self.space.mission
+        edits = [e for e in self.space.edits() if e.field in ("ok", "fail", "exhausted")]
+        for e in edits:
+            self.var(e)
+        incoming: dict[int, list[z3.BoolRef]] = {r.id: [] for r in m.rows}
+        reach = {r.id: z3.Bool(f"reach{r.id}") for r in m.rows}
+        level = {r.id: z3.Int(f"level{r.id}") for r in m.rows}
+
+        def edge(src: int, dst: int, present: z3.BoolRef) -> None:
+            if m.has_row(dst):
+                incoming[dst].append(z3.And(present, reach[src], level[src] < level[dst]))
+
+        by_slot: dict[tuple[int, str], list[Edit]] = {}
+        for e in edits:
+            by_slot.setdefault(e.slot, []).append(e)
+        for row in m.rows:
+            if row.terminal:
+                continue
+            for name in ("ok", "fail", "exhausted"):
+                alts = by_slot.get((row.id, name), [])
+                current = getattr(row, name)
+                if current is not None:
+                    edge(row.id, current, z3.Not(z3.Or(*[self.sel[e] for e in alts]))
+                         if alts else z3.BoolVal(True))
+                for e in alts:
+                    assert isinstance(e.value, int)
+                    edge(row.id, e.value, self.sel[e])
         out: list[z3.BoolRef] = []
+        for row in m.rows:
+            if row.kind is RowKind.START:
+                out.append(reach[row.id])
+            else:
+                out.append(z3.Implies(reach[row.id], z3.Or(*incoming[row.id])))
+        out.append(z3.Or(*[reach[r.id] for r in m.rows if r.kind is RowKind.GOAL]))
+        return out
+
+    def structure(self) -> list[z3.BoolRef]:
+        out: list[z3.BoolRef] = list(self.reach)
         slots: dict[tuple[int, str], list[z3.BoolRef]] = {}
         for e, s in self.sel.items():
             slots.setdefault(e.slot, []).append(s)
