@@ -18,8 +18,10 @@ from aprim.cli_support import (
     positive_int,
     progress_bar,
     seed,
+    workers_count,
     write_atomic_bytes,
 )
+from aprim.output_dir import claim_output_file
 from spec.errors import Location, SpecError
 
 __all__ = ["add_campaign"]
@@ -40,7 +42,12 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         raise SpecError(Location("<arguments>"), "--rates-out", "only with --backend sim (the "
                         "abstract backend's outcome rates are those of its fault plan)")
     mission = load_mission(resolve_mission_path(args.mission))
-    plan = load_fault_plan(args.faults) if args.faults else None
+    plan = load_fault_plan(args.faults, mission) if args.faults else None
+    # file arguments are checked before any run, not after the whole campaign
+    if args.junit:
+        claim_output_file(args.junit, flag="--junit")
+    if args.trace:
+        claim_output_file(args.trace, flag="--trace")
     if args.replay_schedule is not None:
         run = replay_schedule(mission, args.replay_schedule, args.seed, unverified=args.unverified,
                               step_limit=args.step_limit, trace_path=args.trace)
@@ -51,12 +58,13 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
         if args.trace:
             print(f"trace written to {args.trace}")
         return EXIT_OK if r.ok else EXIT_REFUTED
-    result = run_campaign(mission, args.runs, seed=args.seed, workers=args.workers,
+    result = run_campaign(mission, args.runs, seed=args.seed,
+                          workers=min(args.workers, args.runs),
                           backend=args.backend, engine=args.engine, fault_plan=plan,
                           unverified=args.unverified, step_limit=args.step_limit,
                           progress=progress_bar(args.runs))
     if args.junit:
-        write_atomic_bytes(Path(args.junit), result.to_junit().encode())
+        write_atomic_bytes(Path(args.junit), result.to_junit().encode(), flag="--junit")
     if args.json:
         print(result.to_json())
     else:
@@ -82,6 +90,8 @@ def _campaign_sim(args: argparse.Namespace) -> int:
     binding = load_binding(find_binding(mission, args.binding))
     world = load_world(resolve_world_path(args.world or binding.world_arg() or "office"))
     bind(mission, world, binding)  # every binding error now, located, before any run
+    if args.rates_out:
+        claim_output_file(args.rates_out, flag="--rates-out")
     v = verify(mission, unverified=args.unverified)
     if not v.allowed:
         print(f"campaign refused: {v.reason}")
@@ -90,17 +100,20 @@ def _campaign_sim(args: argparse.Namespace) -> int:
         r = replay_run(mission, world, args.seed, args.run_index, args.keep_faults, v,
                        args.step_limit, binding)
         print(f"run {r.index} (seed {r.seed}, world {r.world}): {r.status}: {r.reason}")
-        print(f"faults kept: {[r.faults[k] for k in (r.kept or range(len(r.faults)))]}")
+        kept = r.kept if r.kept is not None else range(len(r.faults))  # () is "none"
+        print(f"faults kept: {[r.faults[k] for k in kept]}")
         return 0 if r.clean else 1
     hint = (f"aprim campaign {mission.source} --backend sim --seed {args.seed}"
-            + (f" --world {args.world}" if args.world else ""))
+            + (f" --world {args.world}" if args.world else "")
+            + (f" --step-limit {args.step_limit}" if args.step_limit else "")
+            + (" --unverified" if args.unverified else ""))
     result = run_sim_campaign(mission, world, args.runs, args.seed, verification=v,
                               workers=args.workers, engine=args.engine,
                               step_limit=args.step_limit, progress=progress_bar(args.runs),
                               replay_hint=hint, binding=binding)
     if args.rates_out:
         text = result.rates.rates_yaml(mission.name, f"measured by: {hint} --runs {args.runs}")
-        write_atomic_bytes(Path(args.rates_out), text.encode())
+        write_atomic_bytes(Path(args.rates_out), text.encode(), flag="--rates-out")
     if args.json:
         print(result.to_json())
     else:
@@ -120,7 +133,8 @@ def add_campaign(sub: Subparsers) -> None:
                    help="mission file, or the name of a bundled mission (default: book_fetch)")
     p.add_argument("--runs", type=positive_int, default=1000)
     p.add_argument("--seed", type=seed, default=0)
-    p.add_argument("--workers", type=positive_int, default=1)
+    p.add_argument("--workers", type=workers_count, default=1,
+                   help="worker processes (at most 64, and never more than the runs)")
     p.add_argument("--backend", choices=("abstract", "sim"), default="abstract",
                    help="abstract (default): contract-faithful primitives; sim: MuJoCo runs "
                    "with random worlds and faults drawn from the seed")

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from aprim.cli_support import EXIT_OK, EXIT_REFUTED, Subparsers, positive_int, seed
+from aprim.output_dir import claim_output_dir, staged_output
 from spec.errors import Location, SpecError
 
 __all__ = ["add_replay", "add_run"]
@@ -17,14 +18,23 @@ __all__ = ["add_replay", "add_run"]
 
 def _cmd_replay(args: argparse.Namespace) -> int:
     from planner.replay import replay
+    from planner.trace import read_trace
 
-    result = replay(args.trace)
+    if read_trace(args.trace).header["backend"] == "sim":  # re-run it in MuJoCo
+        from aprim.sim_replay import replay_sim
+
+        result = replay_sim(args.trace)
+    else:
+        result = replay(args.trace)
     print(result.summary_text())
     return result.exit_code()
 
 
 def add_replay(sub: Subparsers) -> None:
-    p = sub.add_parser("replay", help="re-run a recorded trace and report the first divergence")
+    p = sub.add_parser("replay", help="re-run a recorded trace and report the first divergence",
+                       description="Re-run a trace written by 'aprim run' (abstract or MuJoCo: "
+                       "the same mission, world, seed and fault plan) and report the first "
+                       "step that differs.")
     p.add_argument("trace", help="a JSON-lines trace written by a run")
     p.set_defaults(func=_cmd_replay)
 
@@ -45,12 +55,12 @@ def _run_abstract(args: argparse.Namespace) -> int:
         raise SpecError(Location("<arguments>"), "--replay" if args.replay else "--world",
                         "only with --backend sim")
     mission = load_mission(resolve_mission_path(args.mission or "book_fetch"))
-    plan = load_fault_plan(args.faults) if args.faults else None
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    trace = out / "trace.jsonl"
-    run = run_abstract(mission, seed=args.seed, fault_plan=plan, unverified=args.unverified,
-                       step_limit=args.step_limit, trace_path=trace)
+    plan = load_fault_plan(args.faults, mission) if args.faults else None
+    target = claim_output_dir(args.out, force=args.force)
+    with staged_output(target) as tmp:
+        run = run_abstract(mission, seed=args.seed, fault_plan=plan, unverified=args.unverified,
+                           step_limit=args.step_limit, trace_path=tmp / "trace.jsonl")
+    trace = Path(args.out) / "trace.jsonl"
     r = run.result
     for rec in r.records:
         label = f"{rec.primitive}({rec.param})" if rec.param else rec.primitive
@@ -66,7 +76,7 @@ def _run_sim(args: argparse.Namespace) -> int:
     job = prepare_sim_run(args.mission, world=args.world, seed=args.seed, faults=args.faults,
                           replay=args.replay, unverified=args.unverified,
                           step_limit=args.step_limit, out=Path(args.out),
-                          binding=args.binding)
+                          binding=args.binding, force=args.force)
     return sim_run_main(job, stream=sys.stderr, stdout=sys.stdout)
 
 
@@ -96,4 +106,6 @@ def add_run(sub: Subparsers) -> None:
     p.add_argument("--unverified", action="store_true")
     p.add_argument("--step-limit", type=positive_int, metavar="N")
     p.add_argument("--out", metavar="DIR", default="runs/latest")
+    p.add_argument("--force", action="store_true",
+                   help="write into an existing directory aprim did not make (its files stay)")
     p.set_defaults(func=_cmd_run)

@@ -9,10 +9,13 @@ Header fields: ``mission``, ``mission_file``, ``mission_sha256``, ``seed``, ``fa
 ``backend``, ``aprim_version``, ``verified``, ``unverified``, ``verification``, ``step_limit``.
 Step fields: ``i``, ``row``, ``primitive``, ``param``, ``outcome``, ``exhausted``, ``next``,
 ``before``/``after`` (variable → value), ``spent_before``/``spent_after`` (budgeted row →
-spent), ``monitor`` (check, passed, message), ``wall`` and ``sim_time`` (seconds), ``ticks``,
+spent), ``monitor`` (check, passed, message), ``sim_time`` (seconds), ``ticks``,
 ``message``, ``replan`` (after a Fail), ``seed``, and ``notes`` when the backend measured
 something about the step (the simulator's restore errors). End fields: ``status``, ``reason``,
 ``steps``, ``violation``, ``choices`` (the outcomes the fault plan chose).
+
+No wall-clock time is written (traces of issue 15 on; older ones had a per-step ``wall``, still
+read): the same mission, seed and fault plan give a byte-identical trace, digests included.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from typing import Any
 from planner.executor import RunResult, StepRecord
 from planner.search import PlanResult
 from spec.errors import Location, SpecError
+from spec.json_input import loads_json, read_capped
 from spec.model import Mission, Outcome
 
 __all__ = [
@@ -114,11 +118,14 @@ def step_json(mission: Mission, rec: StepRecord, seed: int) -> dict[str, Any]:
         "spent_after": {str(r): n for r, n in zip(budgeted, rec.spent_after)},
         "monitor": [{"check": c.name, "passed": c.passed, "message": c.message}
                     for c in rec.checks],
-        "wall": rec.wall, "sim_time": rec.sim_time, "ticks": rec.ticks,
+        "sim_time": rec.sim_time, "ticks": rec.ticks,
         "message": rec.message, "replan": _plan_json(rec.replan), "seed": seed,
     }
-    if rec.notes:  # what the backend measured (simulated restore errors, forced outcomes)
-        out["notes"] = dict(rec.notes)
+    # what the backend measured (simulated restore errors, forced outcomes); wall-clock
+    # times (``wall*`` notes) stay out, so the same seed gives a byte-identical trace
+    notes = {k: v for k, v in dict(rec.notes).items() if not str(k).startswith("wall")}
+    if notes:
+        out["notes"] = notes
     return out
 
 
@@ -152,6 +159,12 @@ def trace_lines(header: TraceHeader, mission: Mission, result: RunResult,
     return out
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def write_atomic(path: str | Path, text: str) -> None:
     """Write ``text`` to ``path`` via a temporary file and a rename (never half-written)."""
     target = Path(path)
@@ -162,6 +175,7 @@ def write_atomic(path: str | Path, text: str) -> None:
             fh.write(text)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a plain open() follows the umask
         os.replace(tmp, target)
     except BaseException:
         try:
@@ -204,7 +218,7 @@ _STEP_FIELDS: dict[str, tuple[type, ...]] = {
     "i": (int,), "row": (int,), "primitive": (str,), "param": (str, type(None)),
     "outcome": (str,), "exhausted": (bool,), "next": (int, type(None)), "before": (dict,),
     "after": (dict,), "spent_before": (dict,), "spent_after": (dict,), "monitor": (list,),
-    "wall": (int, float), "sim_time": (int, float), "ticks": (int,), "message": (str,),
+    "sim_time": (int, float), "ticks": (int,), "message": (str,),
     "replan": (dict, type(None)), "seed": (int,)}
 _END_FIELDS: dict[str, tuple[type, ...]] = {
     "status": (str,), "reason": (str,), "steps": (int,), "violation": (dict, type(None)),
@@ -227,12 +241,7 @@ def _fields(rec: dict[str, Any], spec: dict[str, tuple[type, ...]], loc: Locatio
 def read_trace(path: str | Path) -> TraceFile:
     """Read and validate a trace; every problem is a one-line :class:`SpecError`."""
     name = str(path)
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise SpecError(Location(name), "", f"cannot read: {exc.strerror or exc}") from None
-    if len(data) > MAX_TRACE_BYTES:
-        raise SpecError(Location(name), "", "trace larger than 256 MiB")
+    data = read_capped(path, MAX_TRACE_BYTES, "trace")  # a bounded read (replay /dev/zero)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
@@ -249,11 +258,7 @@ def read_trace(path: str | Path) -> TraceFile:
         loc = Location(name, n, 1)
         if not line.strip():
             raise SpecError(loc, "", "empty line in trace")
-        try:
-            rec = json.loads(line)
-        except json.JSONDecodeError as exc:
-            raise SpecError(Location(name, n, exc.colno), "",
-                            f"not JSON ({exc.msg}): the trace is corrupted") from None
+        rec = loads_json(line, name, line_offset=n - 1)  # capped digits, nesting, no NaN
         if not isinstance(rec, dict) or not isinstance(rec.get("digest"), str):
             raise SpecError(loc, "digest", "a trace record is an object with a digest")
         digest = rec.pop("digest")

@@ -15,12 +15,12 @@ from dataclasses import dataclass
 import z3
 
 from proofs.bmc import follow_rows, row_path, shortest_path
-from proofs.certificates import scripts_for
+from proofs.certificates import scripts_for, vacuous_script
 from proofs.chc import ChcResult, solve, verification_conditions
 from proofs.encoding import Encoding
 from proofs.horn import Clause, HornSystem
 from proofs.structure import RowGraph
-from proofs.traces import Fact, follow, make_trace
+from proofs.traces import Fact, bridge, follow, make_trace
 from proofs.verdict import Certificate, Trace
 from spec.model import Mission, Outcome, Row, RowKind
 from spec.semantics import Semantics
@@ -214,12 +214,23 @@ class SafetyChecker:
 
     def trace(self, result: ChcResult) -> Trace | None:
         facts = [f for f in (self.fact(name, args) for name, args in result.facts) if f]
-        got = follow(self.sem, facts)
+        bridged = bridge(self.sem, self.from_start(facts))
+        got = None if bridged is None else follow(self.sem, bridged)
         if got is None:
             return None
         states, outcomes = got
         why = self.sem.stuck(states[-1])
         return make_trace(self.sem, states, outcomes, stuck=why.message if why else None)
+
+    def from_start(self, facts: list[Fact]) -> list[Fact]:
+        """``facts`` led by the initial state. Spacer folds a nullary START predicate (a
+        variable-free mission's) into the clauses it feeds, so its fact is missing from the
+        derivation it reports; the initial state is known, and :func:`follow` replays every
+        step after it, so putting it back can never make a false counterexample."""
+        init = self.sem.initial()
+        if facts and (facts[0][0], facts[0][1]) == (init.row, init.values):
+            return facts
+        return [(init.row, init.values, {})] + facts
 
     def fact(self, name: str, args: Sequence[z3.ExprRef]) -> Fact | None:
         """A reachability fact ``R<row>(values, counters)`` as (row, values, spent)."""
@@ -233,7 +244,9 @@ class SafetyChecker:
     def certificate(self, hs: HornSystem, result: ChcResult, bad: Sequence[Clause], title: str,
                     lemmas: Sequence[tuple[str, list[z3.BoolRef]]]) -> Certificate:
         if not bad:
-            return Certificate("vacuous", (), (f"{title}: no row can be bad",))
+            # still one script, so that an empty certificate is never accepted
+            return Certificate("vacuous", (vacuous_script(f"{title}: no row can be bad"),),
+                               (f"{title}: no row can be bad",))
         vcs = verification_conditions(result.interpretation, hs.clauses + list(bad))
         groups: dict[str, list[z3.BoolRef]] = {}
         for name, f in vcs:
