@@ -25,11 +25,12 @@ if TYPE_CHECKING:
     from backends.mujoco_run import SimRun
     from planner.world_summary import WorldCampaignResult
     from proofs.verdict import CheckReport
+    from repair import RepairResult
     from sim.world import World
     from spec.model import Mission
 
 __all__ = ["Location", "MissionError", "SpecError", "__version__", "campaign", "check", "load",
-           "run"]
+           "repair", "run"]
 
 __version__ = "0.1.0"
 
@@ -100,3 +101,16 @@ def campaign(mission: Mission | str | Path, *, runs: int = 20, seed: int = 0,
     bind(m, w, b)
     return run_sim_campaign(m, w, runs, seed, verification=verify(m, unverified=unverified),
                             workers=workers, binding=b)
+
+
+def repair(mission: Mission | str | Path, *, max_edits: int = 10, contracts: bool = False,
+           all_alternatives: bool = False) -> RepairResult:
+    """A minimum-cost set of table edits after which every obligation proves (see
+    docs/repair.md); the result carries a status, the edits and the check of the repaired text."""
+    from repair import repair as _repair
+    from spec.model import Mission as _Mission
+
+    if not isinstance(mission, _Mission):
+        mission = load(mission)
+    return _repair(mission, max_edits=max_edits, contracts=contracts,
+                   all_alternatives=all_alternatives)
