@@ -54,10 +54,11 @@ def add_recheck(sub: Subparsers) -> None:
                        "the mission file the directory names). Exit 0 when every script is "
                        "unsat; 1 when a certificate is empty, a script is missing or changed, "
                        "the certificates are another mission's, or a solver does not say unsat.")
-    p.add_argument("dir", metavar="DIR")
+    p.add_argument("dir", metavar="DIR", help="a directory written by 'aprim check --out'")
     p.add_argument("mission", nargs="?", metavar="MISSION",
                    help="mission file or bundled name the certificates must be about")
-    p.add_argument("--solver", choices=("both", "z3", "cvc5"), default="both")
+    p.add_argument("--solver", choices=("both", "z3", "cvc5"), default="both",
+                   help="which solver re-checks the scripts (default: both)")
     p.add_argument("--timeout", type=positive_float, default=60.0, metavar="S",
                    help="seconds per script and solver (default 60)")
     p.set_defaults(func=_cmd_recheck)

@@ -122,7 +122,7 @@ def test_table1_repair_proves_and_is_no_larger_than_the_hand_repair() -> None:
 def test_unrepairable_mission_says_which_obligation_and_why() -> None:
     result = repair(load_mission(HERE / "post_contradicts_pre.yaml"))
     assert result.status is RepairStatus.NONE and result.exit_code() == 1
-    assert "no-stuck" in result.reason and "rows[1].post" in result.reason
+    assert "no-stuck" in result.reason and "row 1 (APPROACH).post" in result.reason
     # a control: letting repair weaken a pre finds the contract edit, and says so
     weak = repair(load_mission(HERE / "post_contradicts_pre.yaml"), contracts=True)
     assert weak.status is RepairStatus.REPAIRED and weak.contracts_edited
