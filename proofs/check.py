@@ -13,6 +13,7 @@ from dataclasses import replace
 
 from proofs.certificates import recheck as _recheck
 from proofs.explicit import check_explicit
+from proofs.property_check import check_properties
 from proofs.smtlib_export import obligation_scripts
 from proofs.verdict import Certificate, CheckReport, Status, Verdict
 from proofs.z3_engine import check_z3
@@ -45,11 +46,13 @@ def check(mission: Mission, *, engine: str = "z3", timeout: float | None = None,
     if engine == "z3":
         z = check_z3(mission, timeout=timeout)
         verdicts, warnings = z.verdicts, z.warnings
+        verdicts += check_properties(mission, engine="z3", timeout=timeout)  # issue 14
         if validate:
             verdicts = tuple(_validated(v) for v in verdicts)
     else:
         e = check_explicit(mission, timeout=timeout)
         verdicts, warnings = e.verdicts, e.warnings
+        verdicts += check_properties(mission, engine="explicit", timeout=timeout)  # issue 14
     return CheckReport(mission, verdicts, engine, time.perf_counter() - t0, warnings)
 
 

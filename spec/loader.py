@@ -23,6 +23,7 @@ from spec.model import (
     Variable,
     VarType,
 )
+from spec.properties import Property, parse_formula, run_atom_types
 from spec.yaml_source import YMap, YNode, YScalar, YSeq, parse_yaml, read_yaml_file
 
 __all__ = ["MAX_INT_RANGE", "MAX_ROWS", "load_mission", "load_mission_text"]
@@ -34,13 +35,16 @@ _PRIMITIVE = re.compile(r"^[A-Z][A-Z0-9_]*$")
 _RESERVED = {"and", "or", "not", "implies", "true", "false", "old"}
 _TERMINALS = {"GOAL": RowKind.GOAL, "GIVEUP": RowKind.GIVEUP}
 
-_TOP_KEYS = {"mission", "description", "vars", "goal", "invariants", "rows", "rates", "durations"}
+_TOP_KEYS = {"mission", "description", "vars", "goal", "invariants", "rows", "rates", "durations",
+             "giveup", "properties"}
 _VAR_KEYS = {"type", "init", "physical", "values", "min", "max", "doc"}
 _ROW_KEYS = {
     "id", "primitive", "param", "pre", "post", "on_fail", "ok_if", "fail_if", "giveup",
     "decision", "ok", "fail", "retries", "exhausted", "rates", "duration", "note",
 }
 _TERMINAL_KEYS = {"id", "primitive", "note"}
+_GIVEUP_ROW_KEYS = _TERMINAL_KEYS | {"giveup"}
+_PROPERTY_KEYS = {"formula", "fair", "doc"}
 
 
 def load_mission(path: str | Path) -> Mission:
@@ -168,6 +172,10 @@ class _MissionBuilder:
         if (g := top.get("goal")) is not None:
             goal = self.contract(g, "goal", types)
         invariants = self.invariants(top.get("invariants"), types)
+        giveup_condition = None
+        if (gc := top.get("giveup")) is not None:
+            giveup_condition = self.contract(gc, "giveup", types)
+        properties = self.properties(top.get("properties"), types, rows)
         return Mission(
             name=name,
             variables=variables,
@@ -177,6 +185,8 @@ class _MissionBuilder:
             goal=goal,
             invariants=invariants,
             description=description,
+            giveup_condition=giveup_condition,
+            properties=properties,
         )
 
     def variables(self, node: YNode) -> tuple[Variable, ...]:
@@ -297,6 +307,38 @@ class _MissionBuilder:
                                      self.contract(item, f"invariants[{i}]", types)))
         return tuple(out)
 
+    def properties(self, node: YNode | None, types: dict[str, Type | IntType],
+                   rows: tuple[Row, ...]) -> tuple[Property, ...]:
+        if node is None:
+            return ()
+        top = self.mapping(node, "properties")
+        budgets = {r.id: r.retries for r in rows if r.retries is not None}
+        atoms = run_atom_types(tuple(r.id for r in rows), tuple(r.primitive for r in rows),
+                               tuple(r.param for r in rows if r.param is not None), budgets,
+                               frozenset(types))
+        env: dict[str, Type | IntType] = {**atoms, **types}
+        out: list[Property] = []
+        for key, value in top.items:
+            name = str(key.value)
+            field = f"properties.{name}"
+            if not _IDENT.match(name):
+                raise self.err(key, field, "a property name must be an identifier")
+            fair = False
+            text_node: YNode = value
+            if isinstance(value, YMap):
+                self.check_keys(value, _PROPERTY_KEYS, field)
+                text_node = self.required(value, "formula", field)
+                field = f"{field}.formula"
+                if (fn := value.get("fair")) is not None:
+                    fair = self.boolean(fn, f"properties.{name}.fair")
+            s = self.scalar(text_node, field)
+            if not isinstance(s.value, str):
+                raise self.err(text_node, field, f"expected a formula, found {_kind(text_node)}")
+            loc = s.loc if s.plain else s.loc.shifted(1)
+            formula, pattern = parse_formula(s.value, env, loc, field, frozenset(budgets))
+            out.append(Property(name, s.value, formula, s.loc, field, fair, pattern))
+        return tuple(out)
+
     # ------------------------------------------------------------ rows
 
     def rows(
@@ -360,11 +402,15 @@ class _MissionBuilder:
                            "a primitive name is upper case (MOVE_TO, SEARCH, ...)")
         locs = tuple((k.value, v.loc) for k, v in m.items if isinstance(k.value, str))
         if primitive in _TERMINALS:
+            allowed = _GIVEUP_ROW_KEYS if primitive == "GIVEUP" else _TERMINAL_KEYS
             for key, _ in m.items:
-                if key.value not in _TERMINAL_KEYS:
+                if key.value not in allowed:
                     raise self.err(key, f"{field}.{key.value}",
                                    f"a {primitive} row ends the run and takes no {key.value}")
-            return Row(rid, primitive, _TERMINALS[primitive], m.loc, field_locs=locs)
+            cond = m.get("giveup")
+            return Row(rid, primitive, _TERMINALS[primitive], m.loc, field_locs=locs,
+                       giveup_condition=None if cond is None
+                       else self.contract(cond, f"{field}.giveup", types))
 
         decision = primitive in DECISION_PRIMITIVES
         if (d := m.get("decision")) is not None:

@@ -11,6 +11,7 @@ from typing import Union
 
 from spec.errors import Location
 from spec.expr import BoolType, EnumType, Expr, IntType, Value, render
+from spec.properties import Property
 
 __all__ = [
     "DECISION_PRIMITIVES",
@@ -119,6 +120,8 @@ class Row:
     rates: OutcomeRates | None = None
     duration: float | None = None
     field_locs: tuple[tuple[str, Location], ...] = ()
+    #: On a GIVEUP row: the condition its routed give-ups must leave (overrides the mission's).
+    giveup_condition: Contract | None = None
 
     @property
     def terminal(self) -> bool:
@@ -155,6 +158,10 @@ class Mission:
     goal: Contract | None = None
     invariants: tuple[Invariant, ...] = ()
     description: str = ""
+    #: What every GIVEUP state the table routes to must satisfy (``giveup:`` in the file).
+    giveup_condition: Contract | None = None
+    #: The user's temporal properties (``properties:``), each an obligation of ``aprim check``.
+    properties: tuple[Property, ...] = ()
     _index: dict[int, Row] = field(default_factory=dict, compare=False, repr=False, hash=False)
 
     def __post_init__(self) -> None:
