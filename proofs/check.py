@@ -46,7 +46,8 @@ def check(mission: Mission, *, engine: str = "z3", timeout: float | None = None,
     if engine == "z3":
         z = check_z3(mission, timeout=timeout)
         verdicts, warnings = z.verdicts, z.warnings
-        verdicts += check_properties(mission, engine="z3", timeout=timeout)  # issue 14
+        verdicts += check_properties(mission, engine="z3", timeout=timeout,  # issue 14
+                                     validate=validate)
         if validate:
             verdicts = tuple(_validated(v) for v in verdicts)
     else:

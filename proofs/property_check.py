@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from proofs.ltl_automaton import translate
 from proofs.ltl_lasso import holds_on_trace
 from proofs.property_product import Product, RunGraph
-from proofs.property_z3 import product_certificate
+from proofs.property_z3 import MAX_CERTIFIED_STATES, product_certificate
 from proofs.traces import make_trace, replay
 from proofs.verdict import Status, Trace, Verdict
 from spec import ltl
@@ -94,23 +94,30 @@ def _describe(p: Property) -> str:
 
 def product_trace(product: Product, path: list[int], cycle: list[int]) -> Trace:
     """The counterexample as a trace of real mission states: a lasso, or a finite path that
-    ends in a state with no transition (it stutters there forever)."""
-    ids = path + cycle[1:]
-    outcomes: list[Outcome] = []
-    for a, b in zip(ids, ids[1:]):
-        o = product.edge(a, b)
-        if o is not None:
-            outcomes.append(o)
+    ends in a state where the run may stop (it stutters there forever). Stutter steps inside
+    the path are dropped: they repeat a state without an outcome."""
     g = product.graph
-    g_ids = [product.pairs[i][0] for i in ids]
-    head = g_ids[len(path) - 1]
-    if all(product.pairs[i][0] == head for i in cycle) and g.succ[head] == [(head, None)]:
-        states = g.unfold(g_ids[:len(path)])
-        return make_trace(product.sem, states, outcomes[:len(states) - 1])
-    back = product.edge(cycle[-1], cycle[0])
-    assert back is not None
-    outcomes.append(back)
-    return make_trace(product.sem, g.unfold(g_ids), outcomes, loop_start=len(path) - 1)
+
+    def squeeze(ids: list[int]) -> tuple[list[int], list[Outcome]]:
+        out_ids, outs = [product.pairs[ids[0]][0]], []
+        for a, b in zip(ids, ids[1:]):
+            o = product.edge(a, b)
+            if o is None:
+                continue
+            out_ids.append(product.pairs[b][0])
+            outs.append(o)
+        return out_ids, outs
+
+    head, head_out = squeeze(path)
+    loop_ids, loop_out = squeeze(cycle + [cycle[0]])
+    if not loop_out:  # the cycle only stutters: a run that stops at the end of the path
+        states = g.unfold(head)
+        stuck = g.sem.stuck(states[-1])
+        return make_trace(product.sem, states, head_out,
+                          stuck=None if stuck is None else stuck.message)
+    ids = head + loop_ids[1:-1]
+    return make_trace(product.sem, g.unfold(ids), head_out + loop_out,
+                      loop_start=len(head) - 1)
 
 
 def _giveup_warnings(mission: Mission, sem: Semantics, reached: set[tuple[int, tuple[object, ...]]]
@@ -132,8 +139,14 @@ def _giveup_warnings(mission: Mission, sem: Semantics, reached: set[tuple[int, t
 
 
 def check_properties(mission: Mission, *, engine: str, timeout: float | None = None,
-                     validate: bool = True, max_states: int = 2_000_000) -> tuple[Verdict, ...]:
-    """One verdict per temporal obligation of ``mission`` (none when it states none)."""
+                     validate: bool = True, max_states: int = 2_000_000,
+                     certify_limit: int = MAX_CERTIFIED_STATES) -> tuple[Verdict, ...]:
+    """One verdict per temporal obligation of ``mission`` (none when it states none).
+
+    With the z3 engine a PROVED verdict carries a certificate when its product has at most
+    ``certify_limit`` states (:func:`proofs.check.check` re-checks it in a fresh solver);
+    larger ones are proved by the explicit product search alone, and say so.
+    """
     obs = obligations(mission)
     if not obs:
         return ()
@@ -152,7 +165,8 @@ def check_properties(mission: Mission, *, engine: str, timeout: float | None = N
     verdicts: list[Verdict] = []
     for ob in obs:
         g = graph(not _reads_spent(ob.formula))
-        verdicts.append(_decide(mission, g, ob, engine, timeout, validate, max_states))
+        verdicts.append(_decide(mission, g, ob, engine, timeout, validate, max_states,
+                                certify_limit))
     return tuple(verdicts)
 
 
@@ -161,7 +175,8 @@ def _reads_spent(f: ltl.Formula) -> bool:
 
 
 def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str,
-            timeout: float | None, validate: bool, max_states: int) -> Verdict:
+            timeout: float | None, validate: bool, max_states: int,
+            certify_limit: int) -> Verdict:
     t0 = time.perf_counter()
     runs = "fair runs" if ob.fair else "all runs"
     if isinstance(graph, str):
@@ -200,9 +215,13 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
     if engine != "z3":
         return Verdict(ob.name, Status.PROVED, message, ob.loc, engine,
                        time.perf_counter() - t0, warnings=warnings)
-    cert = None if ob.fair else product_certificate(product)
+    cert = None if ob.fair or not validate else product_certificate(product, certify_limit)
     if cert is None:
-        message += "; no certificate for fair runs (proved on the explicit product)"
+        why = "fair runs" if ob.fair else f"more than {certify_limit} product states" \
+            if len(product.pairs) > certify_limit else "not asked for"
+        message += f"; proved by the explicit product search, no certificate ({why})"
+    else:
+        message += "; rank certificate re-checked by a fresh z3 solver"
     return Verdict(ob.name, Status.PROVED, message, ob.loc, engine, time.perf_counter() - t0,
                    certificate=cert, warnings=warnings)
 

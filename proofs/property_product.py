@@ -2,7 +2,8 @@
 
 A product state is a semantic state (row, values, spent budgets), the outcome that led into it
 (the ``outcome`` run atom) and an automaton node whose literals the state satisfies. States with
-no transition (GOAL, GIVEUP, stuck) repeat forever: the *stutter* edge. The automaton is that of
+no transition (GOAL, GIVEUP) and stuck states (a run may stop there, as in the Promela export)
+repeat forever: the *stutter* edge. The automaton is that of
 the property's negation, so an accepting cycle reachable from the start is a run that violates
 the property: the counterexample, a lasso (or a finite path when the cycle is a stutter).
 
@@ -104,9 +105,8 @@ class RunGraph:
             i = queue.popleft()
             state, label = self.labels[i]
             steps = list(self.sem.steps(state))
-            if not steps:
-                self.succ[i].append((i, None))
-                continue
+            if not steps or self.sem.stuck(state) is not None:
+                self.succ[i].append((i, None))  # the run may end here (and repeat it)
             for step in steps:
                 if step.outcome is Outcome.OK:
                     self.ok_possible[i] = True
@@ -130,7 +130,7 @@ class RunGraph:
         real = [self.sem.initial()]
         for a, b in zip(ids, ids[1:]):
             target, label = self.labels[b]
-            if a == b and self.succ[a] == [(a, None)]:
+            if a == b and (a, None) in self.succ[a]:
                 real.append(real[-1])
                 continue
             step = next(s for s in self.sem.steps(real[-1])
@@ -206,11 +206,6 @@ class Product:
     def states(self) -> list[PState]:
         g = self.graph
         return [PState(g.labels[s][0], g.labels[s][1], n) for s, n in self.pairs]
-
-    def moves(self, state: State) -> list[tuple[Outcome | None, State]]:
-        """Transitions of the mission from ``state``; ``(None, state)`` is the stutter."""
-        got = [(step.outcome, self.graph.forget(step.target)) for step in self.sem.steps(state)]
-        return got or [(None, state)]
 
     def _add(self, pair: tuple[int, int], parent: int | None, queue: deque[int]) -> int:
         got = self.ids.get(pair)
@@ -340,10 +335,16 @@ class Product:
         raise AssertionError("no path inside a strongly connected component")
 
     def edge(self, i: int, j: int) -> Outcome | None:
+        """The outcome of the edge i -> j (a real one when there are both)."""
+        found = False
         for k, o in self.succ[i]:
             if k == j:
-                return o
-        raise KeyError((i, j))
+                if o is not None:
+                    return o
+                found = True
+        if not found:
+            raise KeyError((i, j))
+        return None
 
 
 def _sccs(succ: list[list[tuple[int, Outcome | None]]], allowed: frozenset[int]

@@ -30,8 +30,10 @@ from spec.semantics import State
 
 __all__ = ["MAX_CERTIFIED_STATES", "product_certificate"]
 
-#: Products larger than this are proved on the explicit product without a certificate.
-MAX_CERTIFIED_STATES = 20_000
+#: Products larger than this are proved on the explicit product without a certificate: the
+#: re-check costs about 1 s of z3 per 1,000 product states, and every verified run pays it
+#: (docs/performance.md, issue 14). ``check_properties(certify_limit=...)`` raises it.
+MAX_CERTIFIED_STATES = 1_000
 
 #: Source states per consecution script (small scripts keep the solver's case split short).
 CHUNK = 400
@@ -153,10 +155,11 @@ def _vars(e: Expr) -> set[str]:
     return out
 
 
-def product_certificate(product: Product) -> Certificate | None:
+def product_certificate(product: Product, limit: int = MAX_CERTIFIED_STATES
+                        ) -> Certificate | None:
     """The certificate of an empty product; None where an atom cannot be encoded or the
-    product is larger than :data:`MAX_CERTIFIED_STATES`."""
-    if len(product.pairs) > MAX_CERTIFIED_STATES:
+    product has more than ``limit`` states."""
+    if len(product.pairs) > limit:
         return None
     try:
         return _certificate(product)
@@ -221,7 +224,7 @@ def _consecution(t: _Text, row_id: int, members: list[int], by_row: dict[int, li
     step = disj([f"(= |q'| {b})" for b in p.aut.succ[node]])
     cases: list[str] = []
     gsucc = p.graph.succ
-    dead = [i for i in members if gsucc[p.pairs[i][0]] == [(p.pairs[i][0], None)]]
+    dead = [i for i in members if (p.pairs[i][0], None) in gsucc[p.pairs[i][0]]]
     if dead:  # the stutter: all unchanged
         same = [f"(= {t.smt.nxt[x]} {t.smt.cur[x]})" for x in t.smt.names]
         same += [f"(= {a} {b})" for a, b in zip(t.spent2, t.spent)] + ["(= |out'| out)"]

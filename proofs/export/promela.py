@@ -29,11 +29,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from proofs.export.commands import FALSE, GuardedMission, Move, conj, counter_name
+from proofs.export.promela_ltl import claim_name, ltl_claims
 from proofs.export.text import PROMELA, render, value_text
 from spec.expr import BoolType, EnumType, IntType
 from spec.model import Mission, Row, RowKind
 
 __all__ = ["DSTEP_LIMIT", "PromelaModel", "promela_batch", "to_promela"]
+
+_OUT_CODE = {"ok": 1, "fail": 2, "giveup": 3}
 
 #: the most ``d_step`` sequences a model gets; above it every transition is ``atomic``
 DSTEP_LIMIT = 2000
@@ -46,6 +49,8 @@ class PromelaModel:
     text: str
     terminates: tuple[str, ...]
     goal_never: tuple[str, ...]
+    #: per mission: (obligation, claim name) of its temporal obligations (issue 14)
+    properties: tuple[tuple[tuple[str, str], ...], ...] = ()
 
 
 class _Writer:
@@ -54,6 +59,9 @@ class _Writer:
         self.p = prefix
         self.g = GuardedMission(mission, local_budgets=local_budgets)
         self.sequence = "d_step"   # or "atomic" (see DSTEP_LIMIT)
+        self.temporal = bool(mission.properties) or mission.giveup_condition is not None or \
+            any(r.giveup_condition is not None for r in mission.rows)
+        self.out_var = f"{prefix}out"
 
     def name(self, var: str) -> str:
         if var.startswith("budget:"):
@@ -80,6 +88,8 @@ class _Writer:
             else:
                 assert isinstance(t, IntType)
                 out.append(f"int {self.name(v.name)} = {v.init};  /* {t.lo}..{t.hi} */")
+        if self.temporal:
+            out.append(f"byte {self.out_var} = 0;  /* last outcome: 0 none, 1 ok, 2 fail, 3 giveup */")
         for r in self.g.budgeted:
             kind = "byte" if (r.retries or 0) < 255 else "int"
             out.append(f"{kind} {self.name(counter_name(r.id))} = 0;  /* row {r.id}: "
@@ -110,6 +120,8 @@ class _Writer:
         if move.increment and row.id not in move.resets:
             stmts.append(f"{c} = {c} + 1")
         stmts += [f"{self.name(counter_name(rid))} = 0" for rid in move.resets]
+        if self.temporal:
+            stmts.append(f"{self.out_var} = {_OUT_CODE[move.outcome.value]}")
         g = render(guard, PROMELA, self.name)
         # a self-loop stays a d_step: pan rejects an atomic one whose guard is true ("has
         # unconditional self-loop")
@@ -164,6 +176,7 @@ def promela_batch(missions: Sequence[Mission], *, local_budgets: bool = False,
         lines.append("byte which = 255;  /* the mission this run follows (255: not chosen) */")
     terminates: list[str] = []
     goal_never: list[str] = []
+    properties: list[tuple[tuple[str, str], ...]] = []
     for k, w in enumerate(writers):
         lines += w.declarations()
         other = f"(which != 255 && which != {k}) || " if batch else ""
@@ -174,6 +187,10 @@ def promela_batch(missions: Sequence[Mission], *, local_budgets: bool = False,
         lines.append(f"ltl {g} {{ [] !({pick}{w.goal()}) }}")
         terminates.append(t)
         goal_never.append(g)
+        claims = ltl_claims(w.m, w.p, w.name, w.row_var, w.out_var,
+                            f"which != 255 && which != {k}" if batch else "")
+        lines += [text for _, text in claims]
+        properties.append(tuple((ob, claim_name(w.p, ob)) for ob, _ in claims))
     lines.append("active proctype mission() {")
     if batch:
         lines.append("  if")
@@ -185,7 +202,8 @@ def promela_batch(missions: Sequence[Mission], *, local_budgets: bool = False,
     for w in writers:
         lines += w.body()
     lines += ["stuck:", "  false;", "done:", "  skip", "}"]
-    return PromelaModel("\n".join(lines) + "\n", tuple(terminates), tuple(goal_never))
+    return PromelaModel("\n".join(lines) + "\n", tuple(terminates), tuple(goal_never),
+                        tuple(properties))
 
 
 def to_promela(mission: Mission, *, local_budgets: bool = False,

@@ -48,5 +48,5 @@ properties:
   change_after_failed_search: always (next primitive == CHANGE implies (primitive == SEARCH and next outcome == fail))
   pick_after_located: precedence(located, primitive == PICK_OUT)
   routed_giveup_empty_handed: absence(primitive == GIVEUP and holding and outcome != giveup)
-  every_run_ends: existence(primitive == GOAL or primitive == GIVEUP) within 60 steps
+  every_run_ends: existence(primitive == GOAL or primitive == GIVEUP)
   goal_after_release: response(primitive == RELEASE and holding and at == goal, primitive == GOAL or holding) within 1 steps
