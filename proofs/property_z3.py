@@ -90,8 +90,15 @@ class _Text:
 
     def term(self, e: Expr, row: int, outcome: str) -> str:
         """An atom over the next state, reached at ``row`` by ``outcome`` (run atoms fixed)."""
+        if isinstance(e, Const):
+            if isinstance(e.type, EnumType):
+                return str(e.type.values.index(str(e.value)))
+            if isinstance(e.value, bool):
+                return "true" if e.value else "false"
+            return str(int(e.value)) if int(e.value) >= 0 else f"(- {-int(e.value)})"
         free = _vars(e)
-        if not free & (self.names | set(self.spent_names)):
+        if not free & (self.names | set(self.spent_names)) and \
+                not (isinstance(e, Var) and e.name in ("primitive", "param", "outcome")):
             r = self.p.mission.row(row)
             env = {"row": row, "primitive": r.primitive, "outcome": outcome,
                    "param": r.param if r.param is not None else NO_PARAM}
@@ -107,12 +114,6 @@ class _Text:
             if e.name == "row":
                 return str(row)
             raise ValueError(f"run atom {e.name} mixed with variables")
-        if isinstance(e, Const):
-            if isinstance(e.type, EnumType):
-                return str(e.type.values.index(str(e.value)))
-            if isinstance(e.value, bool):
-                return "true" if e.value else "false"
-            return str(int(e.value)) if int(e.value) >= 0 else f"(- {-int(e.value)})"
         if isinstance(e, Not):
             return f"(not {self.term(e.arg, row, outcome)})"
         if isinstance(e, BoolOp):

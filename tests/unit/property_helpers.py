@@ -3,13 +3,19 @@ counterexample on the abstract backend."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
+
+from hypothesis import strategies as st
 
 from planner.abstract_backend import BackendFactory
 from planner.executor import Executor
 from planner.fault_plans import Schedule
 from proofs.verdict import Trace
+from spec.errors import Location
+from spec.expr import EnumType, IntType
 from spec.loader import load_mission, load_mission_text
+from spec.properties import Property, parse_formula, run_atom_types
 from spec.model import Mission, Outcome
 from spec.semantics import Semantics
 from proofs.traces import state_of
@@ -70,3 +76,44 @@ def replay_on_abstract(mission: Mission, trace: Trace, loops: int = 3) -> list[i
     world = BackendFactory()(ex.compiled, Schedule(tuple(choices), cycle=False), 0)
     result = ex.run(world, seed=0, record=True)
     return [r.row for r in result.records] + [result.final.row]
+
+
+def with_property(mission: Mission, text: str, name: str = "p", fair: bool = False) -> Mission:
+    """``mission`` with one property (parsed like the loader does)."""
+    budgets = {r.id: r.retries for r in mission.rows if r.retries is not None}
+    types = {v.name: v.type for v in mission.variables}
+    env = {**run_atom_types(tuple(r.id for r in mission.rows),
+                            tuple(r.primitive for r in mission.rows),
+                            tuple(r.param for r in mission.rows if r.param is not None),
+                            budgets, frozenset(types)), **types}
+    loc = Location(mission.source, 1, 1)
+    formula, pattern = parse_formula(text, env, loc, f"properties.{name}", frozenset(budgets))
+    prop = Property(name, text, formula, loc, f"properties.{name}", fair, pattern)
+    return replace(mission, properties=(prop,), giveup_condition=None, _index={})
+
+
+@st.composite
+def formulas(draw: st.DrawFn, mission: Mission, depth: int = 3, with_next: bool = True) -> str:
+    """A random formula over ``mission``'s variables and run atoms (as text)."""
+    atoms = ["true"]
+    for v in mission.variables:
+        t = v.type
+        if isinstance(t, EnumType):
+            atoms.append(f"{v.name} == {draw(st.sampled_from(t.values))}")
+        elif isinstance(t, IntType):
+            atoms.append(f"{v.name} <= {draw(st.integers(t.lo, t.hi))}")
+        else:
+            atoms.append(v.name)
+    atoms.append(f"primitive == {draw(st.sampled_from(sorted({r.primitive for r in mission.rows})))}")
+    atoms.append(f"outcome == {draw(st.sampled_from(['ok', 'fail', 'giveup']))}")
+
+    def build(d: int) -> str:
+        if d == 0 or draw(st.integers(0, 3)) == 0:
+            return draw(st.sampled_from(atoms))
+        unary = ["not", "always", "eventually"] + (["next"] if with_next else [])
+        binary = ["and", "or", "until", "release", "unless", "implies"]
+        if draw(st.booleans()):
+            return f"{draw(st.sampled_from(unary))} ({build(d - 1)})"
+        return f"({build(d - 1)}) {draw(st.sampled_from(binary))} ({build(d - 1)})"
+
+    return build(depth)

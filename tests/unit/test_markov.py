@@ -62,7 +62,7 @@ def test_shipped_missions_agree_with_storm() -> None:
         a = _agree_with_storm(m, rates)
         assert math.isclose(a.p_goal + a.p_giveup + a.p_stuck + a.p_forever, 1.0)
     book = analyze(next(m for m in shipped() if m.name == "book_fetch"), rates)
-    assert book.longest_run == 32 and book.shortest_goal_run == 7 and book.p_stuck == 0
+    assert book.longest_run == 35 and book.shortest_goal_run == 7 and book.p_stuck == 0
 
 
 @needs_storm

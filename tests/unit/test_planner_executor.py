@@ -73,7 +73,7 @@ def test_step_limit_on_a_mission_without_budget() -> None:
 
 def test_default_step_limit_is_the_model_bound() -> None:
     ex = Executor(book(), verification=TRUSTED)
-    assert ex.step_limit == 32
+    assert ex.step_limit == 35  # issue 14: RELEASE retries twice, then row 11 puts down
 
 
 def test_refused_when_a_verdict_is_not_proved() -> None:

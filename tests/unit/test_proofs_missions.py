@@ -57,7 +57,8 @@ def test_book_fetch_proves_everything(reports: dict[tuple[str, str], CheckReport
     report = reports["book", engine]
     assert [v.obligation for v in report.verdicts] == [
         "well-formed", "reachable", "no-stuck", "termination", "goal",
-        "invariant:hand_empty_or_holding_book"]
+        "invariant:hand_empty_or_holding_book", "giveup",  # issue 14: the safe give-up
+        *(f"property:{p.name}" for p in report.mission.properties)]
     assert report.all_proved, [(v.obligation, v.message) for v in report.failed()]
     assert report.exit_code() == 0
     assert report.warnings == ()
@@ -68,7 +69,8 @@ def test_book_fetch_proves_everything(reports: dict[tuple[str, str], CheckReport
 
 def test_book_fetch_certificates_recheck(reports: dict[tuple[str, str], CheckReport]) -> None:
     report = reports["book", "z3"]
-    certs = [v.certificate for v in report.verdicts[2:]]
+    # the engine's own obligations (the temporal ones of issue 14 have their own tests)
+    certs = [v.certificate for v in report.verdicts[2:6]]
     assert all(c is not None and c.smtlib for c in certs)
     assert all(recheck(c) for c in certs if c is not None)
     term = report.verdicts[3].certificate

@@ -21,7 +21,7 @@ def mutate(old: str, new: str) -> str:
 MUTANTS = {
     # deleting a budget: MOVE_TO may fail and retry itself forever
     "no budget on row 1": (mutate("fail: 1, retries: 3}", "fail: 1}"), "termination"),
-    "no budget on row 5": (mutate("fail: 5, retries: 3, exhausted: 9}", "fail: 5}"),
+    "no budget on row 5": (mutate("fail: 5, retries: 3, exhausted: 11}", "fail: 5}"),
                            "termination"),
     "no budget on row 3": (mutate("ok: 4, fail: 2, retries: 3}", "ok: 4, fail: 2}"),
                            "termination"),

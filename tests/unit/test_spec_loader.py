@@ -27,8 +27,8 @@ rows:
 def test_book_missions_load() -> None:
     m = load_mission("spec/missions/book_fetch.yaml")
     assert m.name == "book_fetch"
-    assert [r.id for r in m.rows] == list(range(11))
-    assert m.row(5).exhausted == 9
+    assert [r.id for r in m.rows] == list(range(12))
+    assert m.row(5).exhausted == 11  # issue 14: put the book down before returning
     assert m.row(1).exhausted == 8  # default: the GIVEUP row
     assert m.row(10).kind is RowKind.DECISION and not m.row(10).can_give_up
     assert isinstance(m.var("shelves_left").type, IntType)

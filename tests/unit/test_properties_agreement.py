@@ -1,0 +1,103 @@
+"""Agreement on temporal properties (issue 14): the z3 engine (product search + rank
+certificate re-checked by a fresh z3 solver), the explicit engine and SPIN (``ltl`` claims of
+the Promela export) give the same verdict on random mission x random formula pairs and on
+every shipped property. Default tier: 40 pairs, no SPIN; slow tier: 300 pairs with SPIN."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from proofs.certificates import recheck
+from proofs.export.promela_ltl import exportable
+from proofs.ltl_lasso import holds_on_trace
+from proofs.property_check import check_properties
+from proofs.property_spin import spin_properties
+from proofs.crosscheck import spin_available
+from proofs.traces import replay
+from proofs.verdict import Status
+from spec.model import Mission
+from spec.strategies import missions
+from tests.unit.property_helpers import book, formulas, table1_with, with_property, RESPONSE
+
+_SETTINGS = dict(deadline=None, derandomize=True,
+                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                        HealthCheck.filter_too_much])
+
+
+def _engines_agree(m: Mission) -> Status:
+    (z,) = check_properties(m, engine="z3")
+    (e,) = check_properties(m, engine="explicit")
+    assert z.status is e.status, (m.properties[0].text, z.message, e.message)
+    assert z.status is not Status.UNKNOWN, z.message
+    if z.status is Status.PROVED:
+        assert z.certificate is not None and recheck(z.certificate), z.message
+    else:
+        for v in (z, e):
+            (trace,) = v.traces
+            assert replay(m, trace) is None
+            assert not holds_on_trace(m, m.properties[0].formula, trace)
+    return z.status
+
+
+@settings(max_examples=40, **_SETTINGS)  # type: ignore[arg-type]
+@given(st.data())
+def test_z3_and_explicit_agree_on_random_pairs(data: st.DataObject) -> None:
+    m = data.draw(missions(max_rows=4))
+    text = data.draw(formulas(m))
+    _engines_agree(with_property(m, text))
+
+
+def test_both_verdicts_occur_among_fixed_pairs() -> None:
+    """Control for the random test: the generator's kind of formula gives both answers."""
+    t1 = table1_with({"r": RESPONSE, "a": "absence(primitive == SEARCH and holding)"})
+    got = {_engines_agree(with_property(t1, p.text)) for p in t1.properties}
+    assert got == {Status.PROVED, Status.REFUTED}
+
+
+def _spin_batch(pairs: list[Mission], workdir: Path) -> int:
+    run = spin_properties(pairs, workdir, depth=200_000, hash_bits=18, optimize="-O0")
+    compared = 0
+    for m, spin in zip(pairs, run.verdicts):
+        (e,) = check_properties(m, engine="explicit")
+        name = f"property:{m.properties[0].name}" if m.properties else "giveup"
+        for obligation, holds in spin.items():
+            (v,) = [x for x in check_properties(m, engine="z3") if x.obligation == obligation]
+            assert holds is not None, (m.name, obligation)
+            assert holds == (v.status is Status.PROVED), (m.properties, obligation, v.message)
+            compared += 1
+        del e, name
+    return compared
+
+
+needs_spin = pytest.mark.skipif(not spin_available(),
+                                reason="SPIN needs 'spin' and 'gcc' (apt-get install spin gcc)")
+
+
+@pytest.mark.slow
+@needs_spin
+@settings(max_examples=6, **_SETTINGS)  # type: ignore[arg-type]
+@given(st.data())
+def test_spin_agrees_on_300_random_pairs(tmp_path_factory: pytest.TempPathFactory,
+                                         data: st.DataObject) -> None:
+    pairs = []
+    for _ in range(50):
+        m = data.draw(missions(max_rows=4))
+        text = data.draw(formulas(m, with_next=False))
+        pairs.append(with_property(m, text))
+        _engines_agree(pairs[-1])
+    assert _spin_batch(pairs, tmp_path_factory.mktemp("spin")) == 50
+
+
+@pytest.mark.slow
+@needs_spin
+def test_spin_agrees_on_every_shipped_property(tmp_path: Path) -> None:
+    b = book()
+    t1 = table1_with({"hold_until_release": RESPONSE,
+                      "search_never_holding": "absence(primitive == SEARCH and holding)"})
+    exported = [p for p in b.properties if exportable(p.formula)]
+    assert len(exported) >= 4
+    assert _spin_batch([b, t1], tmp_path) == len(exported) + 1 + 2
