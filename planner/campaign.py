@@ -134,6 +134,15 @@ class CampaignResult:
         return self.runs - self.count(RunStatus.GOAL) - self.count(RunStatus.GIVEUP)
 
     @property
+    def property_violations(self) -> dict[str, int]:
+        """Runs stopped by each temporal obligation (``property:<name>``, ``giveup``)."""
+        out: dict[str, int] = {}
+        for f in self.failures:
+            if f.check.startswith("property:") or f.check == "giveup":
+                out[f.check] = out.get(f.check, 0) + f.count
+        return out
+
+    @property
     def runs_per_second(self) -> float:
         return self.runs / self.seconds if self.seconds > 0 else 0.0
 
@@ -162,6 +171,7 @@ class CampaignResult:
             "longest_run": {"steps": self.longest[0], "run": self.longest[1],
                             "seed": self.longest[2]},
             "failures": [f.to_json() for f in self.failures],
+            "property_violations": self.property_violations,
             "seconds": self.seconds, "runs_per_second": self.runs_per_second,
         }
 
@@ -192,6 +202,9 @@ class CampaignResult:
                 case(f"{f.status} {f.check} row {f.row}".strip(),
                      f"{f.count} runs: {f.reason}; minimal schedule "
                      f"'{render_schedule(f.schedule)}' ({f.steps} steps); replay: {f.command}")
+            for check, count in self.property_violations.items():
+                case(f"temporal obligation {check}",
+                     f"{count} of {self.runs} runs violated it")
             case("edge coverage", None,
                  "uncovered: " + (", ".join(str(e) for e in self.uncovered) or "none"))
         failures = sum(1 for c in cases if "<failure" in c)

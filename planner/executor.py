@@ -24,6 +24,7 @@ import networkx as nx
 from planner.compiled import CompiledMission, Edge
 from planner.model_graph import reachable_graph
 from planner.monitor import Check, Monitor, first_failure
+from planner.property_monitor import PropertyMonitor
 from planner.registry import Backend, PrimitiveImpl, Registry
 from planner.search import Planner, PlanResult
 from planner.verification import Checker, Verification, verify
@@ -133,6 +134,7 @@ class Executor:
                                                    unverified=unverified, report=report)
         self.planner = planner or Planner(self.compiled)
         self.monitor = Monitor(self.compiled)
+        self.properties = PropertyMonitor(self.mission)  # issue 14: temporal obligations
         self._step_limit = step_limit
         self._names = self.compiled.names
         self._knowledge_names = frozenset(self.compiled.knowledge_names)
@@ -180,9 +182,16 @@ class Executor:
             return RunResult(status, reason, i, state, v.verified, seed, first_plan, violation,
                              tuple(records), frozenset(c.edge_list[e] for e in edges))
 
+        props = self.properties if self.properties.active else None
+        if props is not None and (pv := props.start(state)) is not None:
+            return end(RunStatus.VIOLATION, pv.message,
+                       Violation(0, state.row, pv.obligation, pv.message))
         while True:
             row = rows[state.row]
             if row.kind in _TERMINAL:
+                if props is not None and (pv := props.finish(state)) is not None:
+                    return end(RunStatus.VIOLATION, pv.message,
+                               Violation(i, row.id, pv.obligation, pv.message))
                 if row.kind is RowKind.GIVEUP:
                     return end(RunStatus.GIVEUP, f"reached GIVEUP row {row.id}")
                 bad = first_failure(monitor.at_goal(row.id, state.values))
@@ -251,6 +260,10 @@ class Executor:
                 state = State(state.row, after, spent)
                 return end(RunStatus.STUCK, f"row {row.id} {row.label} has no successor on "
                                             f"{outcome.value}")
+            if props is not None and (pv := props.step(next_state, outcome)) is not None:
+                state = next_state
+                return end(RunStatus.VIOLATION, pv.message,
+                           Violation(i - 1, row.id, pv.obligation, pv.message))
             state = next_state
 
     def _observe(self, backend: Backend, knowledge: dict[str, Value]) -> Values:
