@@ -104,7 +104,7 @@ class PropertyMonitor:
     def _see(self, state: State, outcome: str) -> PropertyViolation | None:
         env = run_env(self.sem, state, outcome)
         self.last = env
-        for k, ob in enumerate(self.obligations):
+        for k in range(len(self.obligations)):
             if isinstance(self.rest[k], ltl.Bool) and self.rest[k] == ltl.Bool(True):
                 continue
             self.rest[k] = progress(self.rest[k], env)

@@ -28,7 +28,7 @@ from proofs.traces import make_trace, replay
 from proofs.verdict import Status, Trace, Verdict
 from spec import ltl
 from spec.errors import Location
-from spec.expr import BoolOp, Compare, Const, EnumType, Expr, IntType, Var, mentioned, render
+from spec.expr import INT, BoolOp, Compare, Const, EnumType, Expr, Value, Var, mentioned, render
 from spec.model import Mission, Outcome, RowKind
 from spec.properties import OUTCOME_VALUES, Property
 from spec.semantics import Semantics
@@ -53,8 +53,6 @@ class Obligation:
 def giveup_formula(mission: Mission) -> ltl.Formula | None:
     """The safe give-up as a formula, or None when no ``giveup:`` condition is stated."""
     parts: list[ltl.Formula] = []
-    ids = [r.id for r in mission.rows]
-    row_type = IntType(min(ids), max(ids))
     for row in mission.rows:
         if row.kind is not RowKind.GIVEUP:
             continue
@@ -62,7 +60,7 @@ def giveup_formula(mission: Mission) -> ltl.Formula | None:
         if cond is None:
             continue
         routed: Expr = BoolOp("and", (
-            Compare("==", Var("row"), Const(row.id, row_type)),
+            Compare("==", Var("row"), Const(row.id, INT)),
             Compare("!=", Var("outcome"), Const("giveup", EnumType(OUTCOME_VALUES)))))
         parts.append(ltl.Always(ltl.implies(ltl.Atom(routed), ltl.Atom(cond.expr))))
     if not parts:
@@ -120,8 +118,8 @@ def product_trace(product: Product, path: list[int], cycle: list[int]) -> Trace:
                       loop_start=len(head) - 1)
 
 
-def _giveup_warnings(mission: Mission, sem: Semantics, reached: set[tuple[int, tuple[object, ...]]]
-                     ) -> tuple[str, ...]:
+def _giveup_warnings(mission: Mission, sem: Semantics,
+                     reached: set[tuple[int, tuple[Value, ...]]]) -> tuple[str, ...]:
     cond = mission.giveup_condition or mission.giveup.giveup_condition
     if cond is None:
         return ()
@@ -130,7 +128,7 @@ def _giveup_warnings(mission: Mission, sem: Semantics, reached: set[tuple[int, t
         if not row.can_give_up or row.terminal:
             continue
         for rid, values in sorted(reached, key=repr):
-            if rid == row.id and not sem.holds(cond.expr, values):  # type: ignore[arg-type]
+            if rid == row.id and not sem.holds(cond.expr, values):
                 shown = ", ".join(f"{n} = {v}" for n, v in zip(sem.names, values))
                 out.append(f"a Give up of row {row.id} {row.label} (an emergency stop) can leave "
                            f"the give-up condition {render(cond.expr)} false ({shown})")

@@ -151,10 +151,10 @@ def budget_roles(mission: Mission, sem: Semantics) -> dict[int, tuple[int | None
     rows = [r.id for r in mission.rows]
     pos = {r: i for i, r in enumerate(rows)}
     succ: list[list[tuple[int, Outcome | None]]] = [[] for _ in rows]
-    for r in mission.rows:
-        for t in (r.ok, r.fail, r.exhausted, None if r.terminal else mission.giveup.id):
+    for row in mission.rows:
+        for t in (row.ok, row.fail, row.exhausted, None if row.terminal else mission.giveup.id):
             if t is not None and mission.has_row(t):
-                succ[pos[r.id]].append((pos[t], None))
+                succ[pos[row.id]].append((pos[t], None))
     comp: dict[int, int] = {}
     for k, scc in enumerate(_sccs(succ, frozenset(range(len(rows))))):
         for i in scc:

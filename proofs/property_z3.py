@@ -23,7 +23,19 @@ from __future__ import annotations
 from proofs.property_product import NONE, Product, _sccs, budget_roles
 from proofs.smt_text import SmtText, conj, disj
 from proofs.verdict import Certificate
-from spec.expr import Arith, BoolOp, Compare, Const, EnumType, Expr, Neg, Not, Var, evaluate
+from spec.expr import (
+    Arith,
+    BoolOp,
+    Compare,
+    Const,
+    EnumType,
+    Expr,
+    Neg,
+    Not,
+    Value,
+    Var,
+    evaluate,
+)
 from spec.model import Outcome, Row
 from spec.properties import NO_PARAM, spent_name
 from spec.semantics import State
@@ -100,7 +112,7 @@ class _Text:
         if not free & (self.names | set(self.spent_names)) and \
                 not (isinstance(e, Var) and e.name in ("primitive", "param", "outcome")):
             r = self.p.mission.row(row)
-            env = {"row": row, "primitive": r.primitive, "outcome": outcome,
+            env: dict[str, Value] = {"row": row, "primitive": r.primitive, "outcome": outcome,
                    "param": r.param if r.param is not None else NO_PARAM}
             value = evaluate(e, env)
             if isinstance(value, bool):

@@ -161,7 +161,7 @@ _SPENT = re.compile(r"\bspent__(\d+)\b")
 _WORDS = {"and": "and", "or": "or", "not": "not ", "next": "next ", "eventually": "eventually ",
           "always": "always ", "until": "until", "release": "release", "unless": "unless",
           "true": "true", "false": "false"}
-_SPIN = {"and": "&&", "or": "||", "not": "!", "next": "X ", "eventually": "<> ", "always": "[] ",
+_SPIN = {"and": "&&", "or": "||", "not": "! ", "next": "X ", "eventually": "<> ", "always": "[] ",
          "until": "U", "release": "V", "unless": "W", "true": "true", "false": "false"}
 
 
@@ -191,8 +191,10 @@ def _render(f: Formula, outer: int, atom: Callable[[Atom], str], w: dict[str, st
             return text
     else:
         prec = _PREC["temporal"]
-        text = (f"{_render(f.left, prec + 1, atom, w)} {w[_BINARY[type(f)]]} "
-                f"{_render(f.right, prec, atom, w)}")
+        # SPIN groups U/V/W differently from us: parenthesise both sides there
+        inner = prec if w is _WORDS else _PREC["atom"] + 1
+        text = (f"{_render(f.left, max(prec + 1, inner), atom, w)} {w[_BINARY[type(f)]]} "
+                f"{_render(f.right, inner, atom, w)}")
     return f"({text})" if prec < outer else text
 
 

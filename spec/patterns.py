@@ -17,6 +17,8 @@ Scopes: ``globally``, ``before(R)``, ``after(Q)``, ``between(Q, R)``, ``after_un
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from spec.ltl import (
     Always,
     And,
@@ -51,39 +53,44 @@ def expand_pattern(name: str, args: tuple[Formula, ...], scope: str,
     # "Q and not R and eventually R", the opening of a between scope
     opens = And(And(q, Not(r)), Eventually(r))
     q_not_r = And(q, Not(r))
+    table: dict[str, Callable[[], Formula]]
     if name in ("absence", "universality"):
         p = Not(args[0]) if name == "absence" else args[0]
-        return {
+        table = {
             "globally": lambda: Always(p),
             "before": lambda: implies(Eventually(r), Until(p, r)),
             "after": lambda: Always(implies(q, Always(p))),
             "between": lambda: Always(implies(opens, Until(p, r))),
             "after_until": lambda: Always(implies(q_not_r, Unless(p, r))),
-        }[scope]()
+        }
+        return table[scope]()
     if name == "existence":
         p = args[0]
-        return {
+        table = {
             "globally": lambda: _ev(p, bound),
             "before": lambda: Unless(Not(r), And(p, Not(r))),
             "after": lambda: Or(Always(Not(q)), Eventually(And(q, _ev(p, bound)))),
             "between": lambda: Always(implies(q_not_r, Unless(Not(r), And(p, Not(r))))),
             "after_until": lambda: Always(implies(q_not_r, Until(Not(r), And(p, Not(r))))),
-        }[scope]()
+        }
+        return table[scope]()
     if name == "precedence":
         s, p = args
-        return {
+        table = {
             "globally": lambda: Unless(Not(p), s),
             "before": lambda: implies(Eventually(r), Until(Not(p), Or(s, r))),
             "after": lambda: Or(Always(Not(q)), Eventually(And(q, Unless(Not(p), s)))),
             "between": lambda: Always(implies(opens, Until(Not(p), Or(s, r)))),
             "after_until": lambda: Always(implies(q_not_r, Unless(Not(p), Or(s, r)))),
-        }[scope]()
+        }
+        return table[scope]()
     p, s = args
     resp = implies(p, Until(Not(r), And(s, Not(r))))
-    return {
+    table = {
         "globally": lambda: Always(implies(p, _ev(s, bound))),
         "before": lambda: implies(Eventually(r), Until(resp, r)),
         "after": lambda: Always(implies(q, Always(implies(p, _ev(s, bound))))),
         "between": lambda: Always(implies(opens, Until(resp, r))),
         "after_until": lambda: Always(implies(q_not_r, Unless(resp, r))),
-    }[scope]()
+    }
+    return table[scope]()

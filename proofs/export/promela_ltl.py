@@ -19,7 +19,7 @@ from proofs.export.commands import counter_name
 from proofs.export.text import PROMELA, render
 from proofs.property_check import obligations
 from spec import ltl
-from spec.expr import BOOL, BoolOp, Compare, Const, Expr, IntType, Not, Var
+from spec.expr import BOOL, INT, BoolOp, Compare, Const, Expr, Not, Var
 from spec.model import Mission
 from spec.properties import NO_PARAM, OUTCOME_VALUES
 
@@ -53,15 +53,14 @@ def _lower(e: Expr, mission: Mission, taken: frozenset[str]) -> Expr:
                 ids = [r.id for r in mission.rows if
                        (r.primitive if a.name == "primitive" else (r.param or NO_PARAM))
                        == b.value]
-                rows = IntType(min(r.id for r in mission.rows), max(r.id for r in mission.rows))
-                test: Expr = BoolOp("or", tuple(Compare("==", Var("row"), Const(i, rows))
+                test: Expr = BoolOp("or", tuple(Compare("==", Var("row"), Const(i, INT))
                                                 for i in ids)) if ids else Const(False, BOOL)
                 if len(ids) == 1:
-                    test = Compare("==", Var("row"), Const(ids[0], rows))
+                    test = Compare("==", Var("row"), Const(ids[0], INT))
                 return test if e.op == "==" else Not(test)
             if isinstance(a, Var) and a.name == "outcome" and "outcome" not in taken and \
                     isinstance(b, Const):
-                code = Const(OUTCOME_VALUES.index(str(b.value)), IntType(0, 3))
+                code = Const(OUTCOME_VALUES.index(str(b.value)), INT)
                 return Compare(e.op, Var("outcome"), code)
     if isinstance(e, Not):
         return Not(_lower(e.arg, mission, taken))

@@ -11,14 +11,14 @@ from hypothesis import strategies as st
 from planner.abstract_backend import BackendFactory
 from planner.executor import Executor
 from planner.fault_plans import Schedule
+from proofs.traces import state_of
 from proofs.verdict import Trace
 from spec.errors import Location
 from spec.expr import EnumType, IntType
 from spec.loader import load_mission, load_mission_text
-from spec.properties import Property, parse_formula, run_atom_types
 from spec.model import Mission, Outcome
+from spec.properties import Property, parse_formula, run_atom_types
 from spec.semantics import Semantics
-from proofs.traces import state_of
 
 ROOT = Path(__file__).resolve().parents[2]
 BOOK = ROOT / "spec" / "missions" / "book_fetch.yaml"

@@ -12,16 +12,16 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from proofs.certificates import recheck
+from proofs.crosscheck import spin_available
 from proofs.export.promela_ltl import exportable
 from proofs.ltl_lasso import holds_on_trace
 from proofs.property_check import check_properties
 from proofs.property_spin import spin_properties
-from proofs.crosscheck import spin_available
 from proofs.traces import replay
 from proofs.verdict import Status
 from spec.model import Mission
 from spec.strategies import missions
-from tests.unit.property_helpers import book, formulas, table1_with, with_property, RESPONSE
+from tests.unit.property_helpers import RESPONSE, book, formulas, table1_with, with_property
 
 _SETTINGS = dict(deadline=None, derandomize=True,
                  suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
