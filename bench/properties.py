@@ -12,7 +12,8 @@ response, precedence, existence — Dwyer patterns, all exported as ``ltl`` clai
   claim. Both verdict sets must agree (the script says so when they do not).
 
 The ratio is SPIN's time over aprim's, measured in the same run.
-Run: ``python bench/properties.py [--sizes 11 100 1000c]``.
+SPIN's model keeps only SCC-local budget counters (exact here: no claim reads ``spent``).
+Run: ``python bench/properties.py [--sizes 11 100 1000c] [--cap 300]``.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench.check_scaling import mission_text  # noqa: E402
 from proofs.certificates import recheck  # noqa: E402
+from proofs.export.tools import ToolFailed  # noqa: E402
 from proofs.property_check import check_properties  # noqa: E402
 from proofs.property_spin import spin_properties  # noqa: E402
 from proofs.verdict import Status  # noqa: E402
@@ -55,6 +57,7 @@ def _mission(size: str) -> Mission:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", nargs="+", default=["11", "100", "1000c"])
+    ap.add_argument("--cap", type=float, default=300.0, help="seconds per SPIN step")
     args = ap.parse_args()
     print(f"{'size':>6} {'rows':>5} {'aprim s':>9} {'spin s':>9} {'spin/aprim':>10}  verdicts")
     for size in args.sizes:
@@ -65,11 +68,16 @@ def main() -> None:
         t_aprim = time.perf_counter() - t0
         with tempfile.TemporaryDirectory() as tmp:
             t1 = time.perf_counter()
-            spin = spin_properties([replace(m, _index={})], Path(tmp), optimize="-O0",
-                                   hash_bits=24)
+            try:
+                spin = spin_properties([replace(m, _index={})], Path(tmp), optimize="-O0",
+                                       hash_bits=24, local_budgets=True, timeout=args.cap)
+                got: dict[str, bool | None] | None = spin.verdicts[0]
+            except ToolFailed as exc:
+                got = None
+                print(f"{size:>6} spin did not finish: {exc}", flush=True)
             t_spin = time.perf_counter() - t1
         ours = {v.obligation: v.status is Status.PROVED for v in verdicts}
-        agree = all(ours[k] == v for k, v in spin.verdicts[0].items())
+        agree = got is not None and all(ours[k] == v for k, v in got.items())
         shown = ", ".join(f"{k.split(':')[-1]}={'P' if ours[k] else 'R'}" for k in ours)
         certs = sum(1 for v in verdicts if v.certificate is not None)
         print(f"{size:>6} {len(m.rows):>5} {t_aprim:>9.2f} {t_spin:>9.2f} "

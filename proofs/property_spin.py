@@ -30,8 +30,11 @@ class SpinProperties:
 
 def spin_properties(missions: Sequence[Mission], workdir: Path, *, timeout: float = 300.0,
                     depth: int = 1_000_000, hash_bits: int = 22,
-                    optimize: str = "-O1") -> SpinProperties:
+                    optimize: str = "-O1", local_budgets: bool = False) -> SpinProperties:
     """Check every exported temporal claim of ``missions`` with SPIN in ``workdir``.
+
+    ``local_budgets`` keeps only SCC-local budget counters (the export's reduction, exact for
+    claims that do not read ``spent(N)``).
 
     Raises:
         ToolMissing: ``spin`` or ``gcc`` is not installed.
@@ -41,7 +44,7 @@ def spin_properties(missions: Sequence[Mission], workdir: Path, *, timeout: floa
         raise ToolMissing("SPIN needs the programs 'spin' and 'gcc' (Debian: apt-get install "
                           "spin gcc)")
     t0 = time.perf_counter()
-    model = promela_batch(missions)
+    model = promela_batch(missions, local_budgets=local_budgets)
     (workdir / "model.pml").write_text(model.text)
     _run(["spin", "-a", "model.pml"], workdir, timeout)
     _run(["gcc", optimize, "-w", "-DVECTORSZ=65536", "-o", "pan", "pan.c"], workdir, timeout)

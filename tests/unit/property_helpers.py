@@ -9,7 +9,7 @@ from pathlib import Path
 from hypothesis import strategies as st
 
 from planner.abstract_backend import BackendFactory
-from planner.executor import Executor
+from planner.executor import Executor, RunResult
 from planner.fault_plans import Schedule
 from proofs.traces import state_of
 from proofs.verdict import Trace
@@ -57,7 +57,8 @@ def unrolled(trace: Trace, loops: int) -> list[tuple[int, Outcome | None]]:
     return steps[:trace.loop_start] + steps[trace.loop_start:] * loops
 
 
-def replay_on_abstract(mission: Mission, trace: Trace, loops: int = 3) -> list[int]:
+def replay_on_abstract(mission: Mission, trace: Trace, loops: int = 3
+                       ) -> tuple[list[int], RunResult]:
     """Run the abstract backend on the trace's outcomes at its choice points; the rows it
     went through (for a lasso, ``loops`` rounds of the loop, then the step limit)."""
     sem = Semantics(mission)
@@ -75,7 +76,7 @@ def replay_on_abstract(mission: Mission, trace: Trace, loops: int = 3) -> list[i
     ex = Executor(mission, unverified=True, step_limit=limit)
     world = BackendFactory()(ex.compiled, Schedule(tuple(choices), cycle=False), 0)
     result = ex.run(world, seed=0, record=True)
-    return [r.row for r in result.records] + [result.final.row]
+    return [r.row for r in result.records] + [result.final.row], result
 
 
 def with_property(mission: Mission, text: str, name: str = "p", fair: bool = False) -> Mission:

@@ -11,6 +11,7 @@ import sys
 
 import pytest
 
+from planner.executor import RunStatus
 from proofs.certificates import recheck
 from proofs.check import check
 from proofs.ltl_lasso import holds_on_trace
@@ -203,11 +204,14 @@ def test_planted_mutation_per_pattern_is_refuted_and_replays(pattern: str) -> No
     (trace,) = v.traces
     assert replay(mutant, trace) is None                       # explicit semantics
     assert not holds_on_trace(mutant, mutant.properties[0].formula, trace)
-    rows = replay_on_abstract(mutant, trace)                    # the abstract backend
+    rows, run = replay_on_abstract(mutant, trace)               # the abstract backend
     want = [r for r, _ in unrolled(trace, 3)]
     if trace.loop_start is not None:  # the last outcome leads back into the loop
         want.append(trace.steps[trace.loop_start].row)
-    assert rows == want
+    assert rows == want[:len(rows)]
+    if len(rows) < len(want):  # the run-time monitor stopped it at the bad prefix
+        assert run.status is RunStatus.VIOLATION and run.violation is not None
+        assert run.violation.check == "property:p"
 
 
 # ---------------------------------------------------------------- certificates
