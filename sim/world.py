@@ -27,6 +27,8 @@ __all__ = [
     "BookPlacement",
     "BookSpec",
     "DeskSpec",
+    "DockSpec",
+    "HingedDoorSpec",
     "DoorSpec",
     "LandmarkSpec",
     "ObstacleSpec",
@@ -36,6 +38,7 @@ __all__ = [
     "World",
     "book_placements",
     "desk_stand",
+    "dock_pose",
     "landmark_pose",
     "shelf_inner_width",
     "shelf_stand",
@@ -126,6 +129,45 @@ class LandmarkSpec:
 
 
 @dataclass(frozen=True, slots=True)
+class DockSpec:
+    """A charging dock: a floor plate ``distance`` m in front of landmark ``landmark`` (on its
+    normal); the robot is docked when its base centre is on the plate's centre, facing the
+    landmark (issue 13)."""
+
+    name: str
+    landmark: str
+    distance: float
+
+
+@dataclass(frozen=True, slots=True)
+class HingedDoorSpec:
+    """A door panel on a vertical hinge joint with a closing spring, in a doorway centred at
+    (``x``, ``y``); ``yaw`` is the direction of passage (from side A to side B, the way it
+    opens). ``hinge`` is the side of the hinge as seen walking through it (``left``/``right``).
+    The walls beside the doorway are ordinary obstacles. ``approach`` is how far in front of
+    and behind the doorway the places ``NAME_front`` / ``NAME_back`` lie (issue 13)."""
+
+    name: str
+    x: float
+    y: float
+    yaw: float
+    width: float
+    hinge: Literal["left", "right"]
+    stiffness: float      # N·m/rad, towards closed
+    damping: float        # N·m·s/rad
+    approach: float
+    locked: bool = False  # a locked door opens by a few millimetres only
+
+    def front(self) -> Pose2D:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return Pose2D(self.x - self.approach * c, self.y - self.approach * s, self.yaw)
+
+    def back(self) -> Pose2D:
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return Pose2D(self.x + self.approach * c, self.y + self.approach * s, self.yaw)
+
+
+@dataclass(frozen=True, slots=True)
 class ObstacleSpec:
     """A box on the floor. ``hidden`` ones are not in the robot's map; ``present: false`` ones
     are parked out of the world until a fault moves them in."""
@@ -172,6 +214,9 @@ class World:
     book_gap: float
     seed: int
     offsets: tuple[BookOffset, ...] = ()
+    places: tuple[tuple[str, Pose2D], ...] = ()   # named poses (issue 13), for bindings
+    docks: tuple[DockSpec, ...] = ()               # charging docks (issue 13)
+    hinged_doors: tuple[HingedDoorSpec, ...] = ()  # doors on a hinge with a spring (issue 13)
 
     def book(self, book_id: str) -> BookSpec:
         """The catalogue entry of ``book_id``; KeyError if there is none."""
@@ -267,3 +312,11 @@ def landmark_pose(room: RoomSpec, lm: LandmarkSpec) -> tuple[float, float, float
 
 def _wrap(a: float) -> float:
     return math.atan2(math.sin(a), math.cos(a))
+
+
+def dock_pose(world: World, dock: DockSpec) -> Pose2D:
+    """The base pose on ``dock``: on its landmark's normal, facing the landmark."""
+    lm = next(m for m in world.landmarks if m.name == dock.landmark)
+    x, y, _, normal = landmark_pose(world.room, lm)
+    return Pose2D(x + dock.distance * math.cos(normal), y + dock.distance * math.sin(normal),
+                  _wrap(normal + math.pi))
