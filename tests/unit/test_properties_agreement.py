@@ -62,14 +62,12 @@ def _spin_batch(pairs: list[Mission], workdir: Path) -> int:
     run = spin_properties(pairs, workdir, depth=200_000, hash_bits=18, optimize="-O0")
     compared = 0
     for m, spin in zip(pairs, run.verdicts):
-        (e,) = check_properties(m, engine="explicit")
-        name = f"property:{m.properties[0].name}" if m.properties else "giveup"
+        ours = {v.obligation: v for v in check_properties(m, engine="z3")}
         for obligation, holds in spin.items():
-            (v,) = [x for x in check_properties(m, engine="z3") if x.obligation == obligation]
+            v = ours[obligation]
             assert holds is not None, (m.name, obligation)
             assert holds == (v.status is Status.PROVED), (m.properties, obligation, v.message)
             compared += 1
-        del e, name
     return compared
 
 
