@@ -7,9 +7,9 @@ checked, the binding included, nothing written) and formats what the run returns
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from backends.bound import BoundMission
 from backends.mujoco_run import SimRun, run_in_sim, sim_backend
@@ -17,6 +17,9 @@ from sim.fault_file import SimFaults
 from sim.injection import ForcedPattern
 from sim.world import World
 from spec.model import Mission
+
+if TYPE_CHECKING:
+    from aprim.output_dir import OutputTarget
 
 __all__ = ["SimJob", "SimRun", "prepare_sim_run", "run_in_sim", "sim_backend", "sim_run_main"]
 
@@ -38,19 +41,20 @@ class SimJob:
     unverified: bool
     step_limit: int | None
     out: Path
+    target: OutputTarget | None = None   # the claimed --out (see aprim.output_dir)
 
 
 def prepare_sim_run(mission: str | None, *, world: str | None, seed: int, faults: str | None,
                     replay: str | None, unverified: bool, step_limit: int | None,
-                    out: Path, binding: str | None = None) -> SimJob:
+                    out: Path, binding: str | None = None, force: bool = False) -> SimJob:
     """Load and check every input; raises :class:`spec.errors.SpecError` (located) on bad ones."""
+    from aprim.output_dir import claim_output_dir
     from backends.binding import load_binding
     from backends.bound import bind, find_binding
     from planner.counterexample import load_counterexample
     from sim.fault_file import check_against_world, load_sim_faults
     from sim.world_loader import load_world, resolve_world_path
     from spec.bundled import resolve_mission_path
-    from spec.errors import Location, SpecError
     from spec.loader import load_mission
 
     pattern = None
@@ -67,14 +71,14 @@ def prepare_sim_run(mission: str | None, *, world: str | None, seed: int, faults
     bound = bind(m, w, b)
     f = load_sim_faults(faults) if faults else SimFaults()
     check_against_world(f, w)
-    if out.exists() and not out.is_dir():
-        raise SpecError(Location("<arguments>"), "--out", f"{out} exists and is not a directory")
-    return SimJob(m, w, bound, f, pattern, replay, seed, unverified, step_limit, out)
+    target = claim_output_dir(out, force=force)  # never a user's directory; nothing written
+    return SimJob(m, w, bound, f, pattern, replay, seed, unverified, step_limit, out, target)
 
 
 def sim_run_main(job: SimJob, *, stream: Any, stdout: Any) -> int:
     """Check, run in MuJoCo, write the run directory; print progress to ``stream``. Exit code:
     0 GOAL (and conformant), 1 anything else (refused, GIVEUP, violation)."""
+    from aprim.output_dir import claim_output_dir, staged_output
     from planner.executor import Executor
     from planner.verification import verify
     from proofs import check
@@ -97,9 +101,13 @@ def sim_run_main(job: SimJob, *, stream: Any, stdout: Any) -> int:
         + ("" if verification.verified else " (running UNVERIFIED)")
         + f"; world {job.world.name}, seed {job.seed}"
         + (f", replaying {job.replay}" if job.replay else ""))
-    run = run_in_sim(job.mission, job.world, binding=job.bound, seed=job.seed, faults=job.faults,
-                     pattern=job.pattern, executor=ex, out=job.out,
-                     check=report_json(report), progress=say)
+    target = job.target or claim_output_dir(job.out)
+    with staged_output(target) as tmp:   # an interrupted run leaves no half-written directory
+        run = run_in_sim(job.mission, job.world, binding=job.bound, seed=job.seed,
+                         faults=job.faults, pattern=job.pattern, executor=ex, out=tmp,
+                         check=report_json(report), progress=say)
+    if run.report is not None:
+        run = replace(run, report=job.out / run.report.relative_to(tmp))
     r = run.result
     text = job.bound.done_text
     done = f"done in the world ({text}): {run.delivered}; " if text else ""

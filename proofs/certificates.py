@@ -15,7 +15,7 @@ import z3
 
 from proofs.verdict import Certificate
 
-__all__ = ["recheck", "script", "scripts_for"]
+__all__ = ["recheck", "script", "scripts_for", "vacuous_script"]
 
 
 def script(title: str, formulas: Sequence[z3.BoolRef], quantified: bool = False) -> str:
@@ -30,6 +30,14 @@ def script(title: str, formulas: Sequence[z3.BoolRef], quantified: bool = False)
     return f"; {safe}\n(set-logic {logic})\n{solver.sexpr()}(check-sat)\n"
 
 
+def vacuous_script(title: str) -> str:
+    """The script of a proof with no verification condition left (every one simplified to
+    false): a certificate always has at least one script, so an empty one is never valid."""
+    safe = title.replace("\n", " ")
+    return f"; {safe}: no verification condition is left\n(set-logic QF_LIA)\n(assert false)\n" \
+        "(check-sat)\n"
+
+
 def scripts_for(groups: Sequence[tuple[str, Sequence[z3.BoolRef]]],
                 quantified: Sequence[tuple[str, Sequence[z3.BoolRef]]] = ()) -> tuple[str, ...]:
     """Scripts for QF groups, then for groups that need a quantifier (logic LIA)."""
@@ -39,7 +47,9 @@ def scripts_for(groups: Sequence[tuple[str, Sequence[z3.BoolRef]]],
 
 def recheck(certificate: Certificate, timeout: float | None = 60.0) -> bool:
     """True when every script of ``certificate`` is ``unsat`` for a fresh z3 solver (one new
-    solver per script, in a context of its own)."""
+    solver per script, in a context of its own); an empty certificate proves nothing."""
+    if not certificate.smtlib:
+        return False
     ctx = z3.Context()  # never the context of the search that found the invariant
     for text in certificate.smtlib:
         solver = z3.Solver(ctx=ctx)
