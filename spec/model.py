@@ -12,6 +12,7 @@ from typing import Union
 
 from spec.errors import Location
 from spec.expr import BoolType, EnumType, Expr, IntType, Value, render
+from spec.properties import Property
 
 __all__ = [
     "DECISION_PRIMITIVES",
@@ -122,6 +123,8 @@ class Row:
     rates: OutcomeRates | None = None
     duration: float | None = None
     field_locs: tuple[tuple[str, Location], ...] = ()
+    #: On a GIVEUP row: the condition its routed give-ups must leave (overrides the mission's).
+    giveup_condition: Contract | None = None
 
     @property
     def terminal(self) -> bool:
@@ -158,6 +161,10 @@ class Mission:
     goal: Contract | None = None
     invariants: tuple[Invariant, ...] = ()
     description: str = ""
+    #: What every GIVEUP state the table routes to must satisfy (``giveup:`` in the file).
+    giveup_condition: Contract | None = None
+    #: The user's temporal properties (``properties:``), each an obligation of ``aprim check``.
+    properties: tuple[Property, ...] = ()
     _index: dict[int, Row] = field(default_factory=dict, compare=False, repr=False, hash=False)
 
     _first: dict[RowKind, Row] = field(default_factory=dict, compare=False, repr=False,
