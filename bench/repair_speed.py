@@ -8,7 +8,7 @@ taken off ``k`` randomly chosen rows (so ``k`` Fail cycles can repeat forever); 
 repair's cost, its checks and seconds (search + the from-scratch check of the patched text),
 the exhaustive baseline's seconds (or ``>cap`` with the number of edit sets it checked) and
 the ratio baseline / repair.
-Run: ``python bench/repair.py [--cap 60] [--sizes 11 100 1000]``.
+Run: ``python bench/repair_speed.py [--cap 60] [--sizes 11 100 1000]``.
 """
 
 from __future__ import annotations
