@@ -6,9 +6,11 @@
 # RELEASE led to row 9 MOVE_TO(START) and GIVEUP with the book still in the hand. Now:
 # * `giveup: not holding` says what every give-up the table routes to must leave;
 # * row 6 RELEASE retries twice (it used to go straight to row 9 on its first Fail);
-# * rows 5 and 6 go, once their budgets are spent, to the new row 11, a RELEASE(TARGET) that puts
-#   the book down where the robot stands. Opening the hand is modelled as unable to Fail
-#   (`fail_if: false`): its only way to go wrong is a Give up, an emergency stop;
+# * rows 5 and 6 go, once their budgets are spent, to the new row 11, a RELEASE(HERE) that puts
+#   the book down where the robot stands (its own param, so that a binding can give it its
+#   own implementation: one that opens the hand whether or not a surface bears the book).
+#   It is modelled as unable to Fail (`fail_if: false`): its only way to go wrong is a Give
+#   up, an emergency stop;
 # * row 9 MOVE_TO(START) now requires an empty hand (`pre: not holding`), so no edge can carry
 #   the book back to the start.
 # A primitive's own Give up (an emergency stop where the robot stands) still can leave the book
@@ -38,7 +40,7 @@ rows:
   - {id: 8,  primitive: GIVEUP}
   - {id: 9,  primitive: MOVE_TO, param: START, pre: not holding, post: at == start and not near, ok: 8, fail: 8}
   - {id: 10, primitive: CHANGE, param: TARGET, ok_if: shelves_left > 0, post: shelves_left == old(shelves_left) - 1, ok: 1, fail: 9}
-  - {id: 11, primitive: RELEASE, param: TARGET, pre: holding, post: not holding and not near, fail_if: false, ok: 9}
+  - {id: 11, primitive: RELEASE, param: HERE,   pre: holding, post: not holding and not near, fail_if: false, ok: 9}
 properties:
   # once the book is in the hand it leaves it (or the run stops by an emergency Give up)
   hold_until_release: response(holding, not holding or outcome == giveup)
@@ -49,4 +51,5 @@ properties:
   pick_after_located: precedence(located, primitive == PICK_OUT)
   routed_giveup_empty_handed: absence(primitive == GIVEUP and holding and outcome != giveup)
   every_run_ends: existence(primitive == GOAL or primitive == GIVEUP)
-  goal_after_release: response(primitive == RELEASE and holding and at == goal, primitive == GOAL or holding) within 1 steps
+  # a RELEASE at the desk that succeeds ends the mission at once
+  goal_after_release: always ((primitive == RELEASE and param == TARGET and next outcome == ok) implies next primitive == GOAL)

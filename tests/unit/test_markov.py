@@ -59,7 +59,14 @@ def _agree_with_storm(mission: Mission, rates: Rates) -> Analysis:
 def test_shipped_missions_agree_with_storm() -> None:
     rates = parse_rates(BOOK_RATES)
     for m in shipped():
-        a = _agree_with_storm(m, rates)
+        # durations may name only primitives the mission runs (a typo there is an error)
+        used = {r.primitive for r in m.rows}
+        durations = ", ".join(f"{p}: {d}" for p, d in (("MOVE_TO", 30), ("SEARCH", 5),
+                                                       ("APPROACH", 4), ("PICK_OUT", 6),
+                                                       ("RELEASE", 3)) if p in used)
+        text = BOOK_RATES.replace(BOOK_RATES.splitlines()[-1], f"durations: {{{durations}}}")
+        a = _agree_with_storm(m, parse_rates(text) if "MOVE_TO" in used else
+                              parse_rates("default: {ok: 0.8, fail: 0.15, giveup: 0.05}\n"))
         assert math.isclose(a.p_goal + a.p_giveup + a.p_stuck + a.p_forever, 1.0)
     book = analyze(next(m for m in shipped() if m.name == "book_fetch"), rates)
     assert book.longest_run == 35 and book.shortest_goal_run == 7 and book.p_stuck == 0
@@ -138,7 +145,7 @@ def test_missing_rates_is_a_located_error() -> None:
     (m,) = [m for m in shipped() if m.name == "book_fetch"]
     with pytest.raises(SpecError) as e:
         analyze(m)
-    assert "no outcome rates for row 1 MOVE_TO(TARGET_POS)" in e.value.one_line()
+    assert "no outcome rates for row 1 (MOVE_TO(TARGET_POS))" in e.value.one_line()
     assert e.value.location.line > 0
 
 
