@@ -18,7 +18,12 @@ def test_every_certificate_of_the_shipped_missions_is_unsat() -> None:
     for m in shipped():
         for v in check(m).verdicts:
             if v.certificate is None:
-                assert v.obligation in ("well-formed", "reachable") or v.status.value != "proved", v
+                # a temporal obligation (issue 14) proved on a product too large to certify
+                # says so in its verdict; every other proof carries a certificate
+                uncertified = (v.obligation == "giveup" or v.obligation.startswith("property:")) \
+                    and "no certificate" in v.message
+                assert v.obligation in ("well-formed", "reachable") or uncertified \
+                    or v.status.value != "proved", v
                 continue
             answers = cvc5_recheck(v.certificate)
             assert answers and all(a.answer == "unsat" for a in answers), (m.name, answers)
