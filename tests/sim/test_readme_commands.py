@@ -37,6 +37,7 @@ EXPECT: list[tuple[str, tuple[int, ...], tuple[str, ...]]] = [
     ("aprim check book_fetch_table1", (1,), ()),
     ("aprim check book_fetch --json", (0,), ("out/cert/report.json",)),
     ("aprim recheck out/cert", (0,), ()),
+    ("aprim repair book_fetch_table1", (0,), ("fixed.yaml",)),
     ("aprim campaign --backend sim --runs 1 --workers 1 --out", (0, 1),
      ("runs/campaign/campaign.html", "runs/campaign/campaign.json",
       "runs/campaign/runs/run-0000/trace.jsonl")),
