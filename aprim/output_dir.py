@@ -165,6 +165,21 @@ def _merge_into(src: Path, dst: Path) -> None:
         os.replace(entry, target)
 
 
+def _first_clash(src: Path, dst: Path) -> Path | None:
+    """The first path under ``dst`` that moving ``src`` in would replace (a file or link that
+    is already there), or None."""
+    for entry in sorted(src.iterdir()):
+        there = dst / entry.name
+        if entry.is_dir() and not entry.is_symlink() and there.is_dir() \
+                and not there.is_symlink():
+            clash = _first_clash(entry, there)
+            if clash is not None:
+                return clash
+        elif there.exists() or there.is_symlink():
+            return there
+    return None
+
+
 def _publish(tmp: Path, target: OutputTarget) -> None:
     path = target.path
     for _attempt in range(8):  # another aprim may be publishing to the same place
@@ -185,6 +200,10 @@ def _publish(tmp: Path, target: OutputTarget) -> None:
             return
         if mode is OutputMode.MERGE:
             (tmp / MANIFEST).unlink(missing_ok=True)
+            clash = _first_clash(tmp, path)  # --force adds files; it never replaces a user's
+            if clash is not None:
+                raise SpecError(_ARGS, target.flag, f"{clash} is already there and aprim did "
+                                "not write it; nothing was written (choose another directory)")
             _merge_into(tmp, path)
             tmp.rmdir()
             return

@@ -63,6 +63,19 @@ def test_check_out_on_a_users_directory_leaves_their_file(in_tmp: Path,
     assert _check("--out", "mine") == 2  # still the user's directory
 
 
+def test_force_never_replaces_a_users_file_of_the_same_name(
+        in_tmp: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    mine = in_tmp / "mine"
+    mine.mkdir()
+    (mine / "report.json").write_text("my own report\n")
+    assert _check("--out", "mine", "--force") == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "report.json" in err and "nothing was written" in err
+    assert sorted(p.name for p in mine.iterdir()) == ["report.json"]
+    assert (mine / "report.json").read_text() == "my own report\n"
+    assert [p.name for p in in_tmp.iterdir()] == ["mine"]  # no staging sibling left behind
+
+
 def test_check_out_replaces_only_its_own_directory(in_tmp: Path) -> None:
     assert _check("--out", "cert") == 0
     assert is_aprim_output(in_tmp / "cert")
