@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -83,6 +84,9 @@ def test_the_readme_block_is_what_this_test_knows() -> None:
         _expect(_smaller(c))
 
 
+@pytest.mark.skipif(shutil.which("dot") is None,
+                    reason="the README's `aprim export --to png` needs Graphviz 'dot' "
+                    "(Debian: apt-get install graphviz)")
 def test_every_readme_command_runs_verbatim(tmp_path: Path) -> None:
     env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "MUJOCO_GL": "egl"}
     for name in ("spec", "examples"):  # the README names files of the checkout
