@@ -23,6 +23,8 @@ from dataclasses import dataclass
 import z3
 
 from proofs.certificates import vacuous_script
+from proofs.counter_certificates import CounterCertificates
+from proofs.refinement import NodeTest, Refined, refine
 from proofs.safety import BadFn, SafetyChecker, SafetyResult
 from proofs.smt_text import conj, disj, neg
 from proofs.structure import Edge, EdgeKind, elementary_cycles
@@ -52,8 +54,13 @@ class _Component:
 
 
 class ValueChecker:
-    def __init__(self, safety: SafetyChecker, vg: ValueGraph) -> None:
+    def __init__(self, safety: SafetyChecker, vg: ValueGraph, *, max_nodes: int,
+                 deadline: float | None = None) -> None:
         self.safety, self.vg = safety, vg
+        self.max_nodes, self.deadline = max_nodes, deadline
+        #: how often budgets were refined, and how often that gave up for an exact z3 query
+        self.refinements = 0
+        self.fallbacks = 0
         self.mission: Mission = safety.mission
         self.sem: Semantics = safety.sem
         self.sets = {r.id: vg.values_at(r.id) for r in self.mission.rows}
@@ -62,16 +69,18 @@ class ValueChecker:
     # ------------------------------------------------------------ traces
 
     def replay(self, node: int, loop: Sequence[int] | None = None,
-               path: Sequence[int] | None = None) -> Trace | None:
+               path: Sequence[int] | None = None, vg: ValueGraph | None = None
+               ) -> Trace | None:
         """The graph path to ``node`` (breadth-first unless ``path`` is given; then through
         ``loop`` back to ``node``: a lasso) as a real trace, or None when budgets rule it
-        out."""
-        ids = list(path) if path is not None else self.vg.path(node)
+        out. ``vg``: a refined graph instead of the counter-free one."""
+        g = vg or self.vg
+        ids = list(path) if path is not None else g.path(node)
         loop_start = None
         if loop is not None:
             loop_start = len(ids) - 1
             ids = ids + list(loop) + [node]
-        facts: list[Fact] = [(self.vg.nodes[i][0], self.vg.nodes[i][1], {}) for i in ids]
+        facts: list[Fact] = [(g.nodes[i][0], g.nodes[i][1], g.known_spent(i)) for i in ids]
         got = follow(self.sem, facts, loop_start)
         if got is None:
             return None
@@ -80,38 +89,73 @@ class ValueChecker:
         return make_trace(self.sem, states, outcomes, loop_start=loop_start,
                           stuck=why.message if why else None)
 
-    def first_real(self, nodes: Sequence[int], stuck: bool = False) -> Trace | None:
+    def attempt(self, nodes: Sequence[int], stuck: bool = False, vg: ValueGraph | None = None
+                ) -> tuple[Trace | None, list[list[int]]]:
         """A real trace to one of ``nodes``: a shortest path that takes no exhausted edge
-        (those need budgets spent first), then the nodes' breadth-first paths."""
+        (those need budgets spent first), then the nodes' breadth-first paths; with the
+        paths tried (for :func:`proofs.refinement.refine`)."""
+        g = vg or self.vg
+        tried: list[list[int]] = []
+
         def real(trace: Trace | None) -> bool:
             return trace is not None and (not stuck or trace.stuck is not None)
-        path = self.vg.path_avoiding(set(nodes), frozenset({EdgeKind.EXHAUSTED}))
+        if not nodes:
+            return None, tried
+        path = g.path_avoiding(set(nodes), frozenset({EdgeKind.EXHAUSTED}))
         if path is not None:
-            trace = self.replay(path[-1], path=path)
+            tried.append(path)
+            trace = self.replay(path[-1], path=path, vg=g)
             if real(trace):
-                return trace
+                return trace, tried
+        fewest = g.path_fewest(set(nodes), frozenset({EdgeKind.EXHAUSTED}))
+        if fewest is not None and fewest != path:
+            tried.append(fewest)
+            trace = self.replay(fewest[-1], path=fewest, vg=g)
+            if real(trace):
+                return trace, tried
         for i in list(nodes)[:MAX_REPLAYS]:
-            trace = self.replay(i)
+            tried.append(g.path(i))
+            trace = self.replay(i, vg=g)
             if real(trace):
-                return trace
-        return None
+                return trace, tried
+        return None, tried
+
+    def first_real(self, nodes: Sequence[int], stuck: bool = False) -> Trace | None:
+        return self.attempt(nodes, stuck)[0]
+
+    def refined(self, bad_node: NodeTest, rows: set[int], stuck: bool = False) -> Refined:
+        """Budgets made exact where they block every path tried (:mod:`proofs.refinement`)."""
+        self.refinements += 1
+        return refine(self.mission, self.vg.images, self.safety.graph.scc_of, self.vg,
+                      bad_node, rows, lambda g, hits: self.attempt(hits, stuck, g),
+                      max_nodes=self.max_nodes, deadline=self.deadline)
 
     # ------------------------------------------------------------ safety
 
-    def check(self, bad_node: Callable[[int], bool], bad_text: Callable[[Row], str],
+    def check(self, bad_node: NodeTest, bad_text: Callable[[Row], str],
               bad: BadFn, rows: Sequence[Row], title: str,
               lemmas: Callable[[], Sequence[tuple[str, list[z3.BoolRef]]]] = lambda: (),
               stuck: bool = False) -> SafetyResult:
         """No reachable state at ``rows`` is bad: ``bad_node`` on graph nodes, ``bad_text``
-        for the certificate, ``bad`` (z3) for the exact fallback."""
+        for the certificate, ``bad`` (z3) for the refined certificate and the exact
+        fallback."""
         wanted = {r.id for r in rows}
-        hits = [i for r in sorted(wanted) for i in self.vg.by_row.get(r, ()) if bad_node(i)]
+        hits = [i for r in sorted(wanted) for i in self.vg.by_row.get(r, ())
+                if bad_node(self.vg, i)]
         if not hits:
             return SafetyResult(True, certificate=self.certificate(bad_text, rows, title,
                                                                    lemmas))
         trace = self.first_real(sorted(hits), stuck=stuck)
         if trace is not None:
             return SafetyResult(False, trace=trace)
+        ref = self.refined(bad_node, wanted, stuck)
+        if ref.graph is not None and ref.trace is not None:
+            return SafetyResult(False, trace=ref.trace)
+        if ref.graph is not None:
+            certs = CounterCertificates(self.mission, self.safety.graph, ref.graph)
+            return SafetyResult(True, certificate=certs.certificate(
+                bad_text, rows, title, self.safety.lemma_scripts(lemmas())))
+        self.fallbacks += 1
         return self.safety.check_exact(bad, [self.mission.row(self.vg.nodes[i][0])
                                             for i in hits], title, lemmas())
 
@@ -139,7 +183,15 @@ class ValueChecker:
         trace = self.first_real(hits)
         if trace is not None:
             return SafetyResult(True, trace=trace)
-        # Budgets block every path tried: ask the exact system (SCC-local counters).
+        # Budgets block every path tried: make them exact, then ask z3 if that gives up.
+        ref = self.refined(lambda g, i: True, {r.id for r in rows})
+        if ref.graph is not None and ref.trace is not None:
+            return SafetyResult(True, trace=ref.trace)
+        if ref.graph is not None:
+            certs = CounterCertificates(self.mission, self.safety.graph, ref.graph)
+            return SafetyResult(False, certificate=certs.certificate(
+                lambda row: "true", rows, "unreachable"))
+        self.fallbacks += 1
         res = self.safety.check_exact(lambda hs, row: self.safety.enc.true(), rows,
                                       "unreachable")
         if res.holds is True:

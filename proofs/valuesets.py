@@ -24,7 +24,7 @@ from __future__ import annotations
 import itertools
 import time
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from proofs.structure import EdgeKind, strongly_connected
 from spec.expr import Expr, Value, evaluate, mentioned, uses_old
@@ -160,21 +160,37 @@ class ValueGraph:
 
     ``complete`` is False when ``max_nodes`` or the deadline (a ``time.perf_counter`` value,
     then ``timed_out``) cut it short; then nothing it says is a proof.
+
+    ``tracked`` (budgeted row ids, with ``scc_of``: each row's SCC of the row graph) makes
+    those budgets exact: a node then also carries how much of each tracked budget of its own
+    SCC is spent (``spent[i]``, one entry per ``tracked`` row, 0 outside the node's SCC, reset
+    on entering an SCC: the counter quotient of ``docs/checker.md``), so a tracked Fail takes
+    its ``fail`` edge while the budget lasts and its ``exhausted`` edge after. Untracked
+    budgets stay abstracted (both edges). Either way every real run projects onto a path;
+    with every budget tracked the graph is the quotiented state space itself.
     """
 
     def __init__(self, mission: Mission, images: Images, *, max_nodes: int,
-                 deadline: float | None = None) -> None:
+                 deadline: float | None = None, tracked: Sequence[int] = (),
+                 scc_of: Mapping[int, int] | None = None) -> None:
         self.mission, self.images = mission, images
+        self.tracked = tuple(sorted(tracked))
+        self._scc_of = scc_of
+        if self.tracked and scc_of is None:
+            raise ValueError("tracked budgets need the rows' SCCs (scc_of)")
         self.nodes: list[Node] = []
-        self.ids: dict[Node, int] = {}
+        self.spent: list[tuple[int, ...]] = []
+        self.ids: dict[tuple[int, tuple[Value, ...], tuple[int, ...]], int] = {}
         self.parent: list[tuple[int, Outcome] | None] = []
         self.succ: list[list[tuple[int, EdgeKind]]] = []
         self.maybe_stuck: list[int] = []  # nodes stuck for some counter values
         self.complete = True
         self.timed_out = False
         moves = {r.id: _moves(mission, r) for r in mission.rows if not r.terminal}
+        pos = {b: k for k, b in enumerate(self.tracked)}
+        zero = (0,) * len(self.tracked)
         start: Node = (mission.start.id, tuple(v.init for v in mission.variables))
-        self._add(start, None)
+        self._add(start, zero, None)
         queue = deque([0])
         popped = 0
         while queue:
@@ -188,42 +204,72 @@ class ValueGraph:
                 break
             i = queue.popleft()
             row_id, values = self.nodes[i]
+            spent = self.spent[i]
             row = mission.row(row_id)
             if row.terminal:
                 continue
             stuck = row.pre is not None and not images.holds(row.pre.expr, values)
             possible = False
+            k = pos.get(row_id)
             for outcome in Outcome:
                 vecs = images.targets(row, outcome, values)
                 if not vecs:
                     continue
                 possible = True
-                stuck = stuck or missing_successor(row, outcome)
-                for kind, dst in moves[row_id][outcome]:
+                edges = moves[row_id][outcome]
+                after = spent
+                if k is not None and outcome is Outcome.FAIL:
+                    assert row.retries is not None
+                    if spent[k] < row.retries:
+                        edges = ((EdgeKind.RETRY, row.fail),) if row.fail is not None else ()
+                        stuck = stuck or row.fail is None
+                        after = spent[:k] + (spent[k] + 1,) + spent[k + 1:]
+                    else:
+                        edges = ((EdgeKind.EXHAUSTED, row.exhausted),) \
+                            if row.exhausted is not None else ()
+                        stuck = stuck or row.exhausted is None
+                else:
+                    stuck = stuck or missing_successor(row, outcome)
+                for kind, dst in edges:
+                    nxt = after if not self.tracked or scc_of is None \
+                        or scc_of[dst] == scc_of[row_id] else zero
                     for vec in vecs:
-                        j, new = self._add((dst, vec), (i, outcome))
+                        j, new = self._add((dst, vec), nxt, (i, outcome))
                         self.succ[i].append((j, kind))
                         if new:
                             queue.append(j)
             if stuck or not possible:
                 self.maybe_stuck.append(i)
+        self.stuck_nodes = frozenset(self.maybe_stuck)
         self.by_row: dict[int, list[int]] = {}
         for i, (row_id, _) in enumerate(self.nodes):
             self.by_row.setdefault(row_id, []).append(i)
 
-    def _add(self, node: Node, parent: tuple[int, Outcome] | None) -> tuple[int, bool]:
-        got = self.ids.get(node)
+    def _add(self, node: Node, spent: tuple[int, ...], parent: tuple[int, Outcome] | None
+             ) -> tuple[int, bool]:
+        key = (node[0], node[1], spent)
+        got = self.ids.get(key)
         if got is not None:
             return got, False
         i = len(self.nodes)
-        self.ids[node] = i
+        self.ids[key] = i
         self.nodes.append(node)
+        self.spent.append(spent)
         self.parent.append(parent)
         self.succ.append([])
         return i, True
 
     def values_at(self, row: int) -> list[tuple[Value, ...]]:
-        return [self.nodes[i][1] for i in self.by_row.get(row, ())]
+        """The distinct value vectors reached at ``row`` (whatever the tracked budgets)."""
+        return list(dict.fromkeys(self.nodes[i][1] for i in self.by_row.get(row, ())))
+
+    def known_spent(self, i: int) -> dict[int, int]:
+        """The tracked budgets of node ``i``'s own SCC and how much of each is spent there
+        (what a replay must match; the rest of ``spent`` is 0 by the quotient)."""
+        if not self.tracked or self._scc_of is None:
+            return {}
+        here = self._scc_of[self.nodes[i][0]]
+        return {b: n for b, n in zip(self.tracked, self.spent[i]) if self._scc_of[b] == here}
 
     def path(self, i: int) -> list[int]:
         """The breadth-first (shortest) path of node ids from the start to ``i``."""
@@ -248,6 +294,34 @@ class ValueGraph:
                 if kind not in avoid and j not in parent:
                     parent[j] = i
                     todo.append(j)
+        return None
+
+    def path_fewest(self, targets: set[int], costly: frozenset[EdgeKind]) -> list[int] | None:
+        """A path of node ids from the start to a node of ``targets`` that uses as few edges
+        of the kinds in ``costly`` as possible (0-1 breadth-first search): with exhausted
+        edges costly, the path a budget most likely allows."""
+        cost: dict[int, int] = {0: 0}
+        parent: dict[int, int | None] = {0: None}
+        todo: deque[int] = deque([0])
+        done: set[int] = set()
+        while todo:
+            i = todo.popleft()
+            if i in done:
+                continue
+            done.add(i)
+            if i in targets:
+                out = [i]
+                while (p := parent[out[-1]]) is not None:
+                    out.append(p)
+                return out[::-1]
+            for j, kind in self.succ[i]:
+                c = cost[i] + (kind in costly)
+                if j not in cost or c < cost[j]:
+                    cost[j], parent[j] = c, i
+                    if kind in costly:
+                        todo.append(j)
+                    else:
+                        todo.appendleft(j)
         return None
 
     def subgraph_sccs(self, rows: Sequence[int], kinds: frozenset[EdgeKind]

@@ -29,7 +29,7 @@ from proofs.safety import SafetyChecker, SafetyResult
 from proofs.smt_text import neg
 from proofs.structure import RowGraph
 from proofs.termination import CycleResult, TerminationChecker
-from proofs.valuesets import Images, Node, ValueGraph
+from proofs.valuesets import Images, ValueGraph
 from proofs.verdict import Certificate, Status, Trace, Verdict
 from spec.expr import Expr
 from spec.model import Mission, Row, RowKind
@@ -112,7 +112,8 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
         vg = ValueGraph(mission, images, max_nodes=MAX_VALUE_NODES, deadline=deadline)
     except EnumerationLimit:  # too many candidates to enumerate: go symbolic
         vg = None
-    vc = ValueChecker(safety, vg) if vg is not None and vg.complete else None
+    vc = ValueChecker(safety, vg, max_nodes=MAX_VALUE_NODES, deadline=deadline) \
+        if vg is not None and vg.complete else None
     if vg is not None and vg.timed_out:
         reason = (f"timeout after {timeout:g} s while exploring the counter-free value graph "
                   f"({len(vg.nodes)} nodes so far)")
@@ -141,8 +142,7 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
         return _out_of_time(mission, verdicts, clock)
     clock.restart()
     if vc is not None:
-        stuck_nodes = set(vc.vg.maybe_stuck)
-        stuck = vc.check(stuck_nodes.__contains__, vc.stuck_text, safety.stuck, nonterminal,
+        stuck = vc.check(lambda g, i: i in g.stuck_nodes, vc.stuck_text, safety.stuck, nonterminal,
                          "no-stuck", safety.stuck_lemmas, stuck=True)
     else:
         stuck = safety.check(safety.stuck, nonterminal, "no-stuck", safety.stuck_lemmas())
@@ -168,8 +168,7 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
             return z3.Not(enc.holds(goal.expr, enc.cur))
         if vc is not None:
             text = neg(vc.certs.text.expr(goal.expr))
-            nodes = vc.vg.nodes
-            res = vc.check(lambda i: not images.holds(goal.expr, nodes[i][1]),
+            res = vc.check(lambda g, i: not images.holds(goal.expr, g.nodes[i][1]),
                            lambda row: text, not_goal, goals, "goal")
         else:
             res = safety.check(not_goal, goals, "goal")
@@ -191,9 +190,8 @@ def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
             def inv_bad(row: Row, text: str = inv_text) -> str:
                 return text
 
-            def inv_node(i: int, expr: Expr = contract.expr,
-                         nodes: list[Node] = vc.vg.nodes) -> bool:
-                return not images.holds(expr, nodes[i][1])
+            def inv_node(g: ValueGraph, i: int, expr: Expr = contract.expr) -> bool:
+                return not images.holds(expr, g.nodes[i][1])
             res = vc.check(inv_node, inv_bad, violated, list(mission.rows),
                            ob.invariant_name(inv.name))
         else:
