@@ -51,7 +51,8 @@ def check(mission: Mission, *, engine: str = "z3", timeout: float | None = None,
                                      validate=validate)
         if validate:
             deadline = None if timeout is None else t0 + timeout
-            verdicts = tuple(_validated(v, deadline) for v in verdicts)
+            confirmed: set[str] = set()  # scripts shared by several certificates: solved once
+            verdicts = tuple(_validated(v, deadline, confirmed) for v in verdicts)
     else:
         e = check_explicit(mission, timeout=timeout)
         verdicts, warnings = e.verdicts, e.warnings
@@ -59,16 +60,25 @@ def check(mission: Mission, *, engine: str = "z3", timeout: float | None = None,
     return CheckReport(mission, verdicts, engine, time.perf_counter() - t0, warnings)
 
 
-def _validated(verdict: Verdict, deadline: float | None = None) -> Verdict:
+def _validated(verdict: Verdict, deadline: float | None = None,
+               confirmed: set[str] | None = None) -> Verdict:
+    """``verdict`` once its certificate re-checks (else UNKNOWN). ``confirmed``: the scripts
+    already found unsat in this check (the value invariant's inductiveness scripts are shared
+    by every safety certificate); the same text is not solved again."""
     if verdict.status is not Status.PROVED or verdict.certificate is None:
         return verdict
+    cert = verdict.certificate
+    done = confirmed if confirmed is not None else set()
+    todo = tuple(s for s in dict.fromkeys(cert.smtlib) if s not in done)
     t0 = time.perf_counter()
     if deadline is not None and t0 >= deadline:
         return replace(verdict, status=Status.UNKNOWN,
                        message=f"{verdict.message}; but the timeout ran out before its "
                        "certificate was re-checked, so it is not reported as proved")
-    ok = _recheck(verdict.certificate,
-                  timeout=60.0 if deadline is None else max(0.001, deadline - t0))
+    ok = bool(cert.smtlib) and (not todo or _recheck(
+        replace(cert, smtlib=todo), timeout=60.0 if deadline is None else max(0.001, deadline - t0)))
+    if ok:
+        done.update(todo)
     spent = verdict.seconds + time.perf_counter() - t0
     if ok:
         return replace(verdict, seconds=spent)

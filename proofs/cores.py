@@ -17,7 +17,7 @@ In the style of z3's ``examples/python/mini_ic3.py``: ``check(assumptions)`` and
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import z3
 
@@ -32,41 +32,54 @@ __all__ = ["contract_core", "core_label"]
 def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr | None,
                   timeout: float | None = 5.0) -> tuple[str, ...]:
     """Contracts that force ``must_hold`` to fail at the last state of ``trace`` (see module
-    docstring); ``()`` when they do not, for lassos, and when ``must_hold`` is None."""
+    docstring); ``()`` when they do not, for lassos, and when ``must_hold`` is None.
+
+    Only the pieces connected to ``must_hold`` through shared (step, variable) pairs are given
+    to the solver (a cone of influence): the others share no variable with it and the trace's
+    own values satisfy them, so leaving them out changes neither the answer nor the core, and a
+    1,000-step trace costs what its few relevant variables cost."""
     if must_hold is None or trace.loop_start is not None or not trace.steps:
         return ()
     ctx = enc.ctx
-    solver = z3.Solver(ctx=ctx)
-    solver.set("random_seed", 0)
-    if timeout is not None:
-        solver.set("timeout", max(1, int(timeout * 1000)))
-    tracked: dict[str, z3.BoolRef] = {}
-    parts: dict[str, list[z3.BoolRef]] = {}
-
-    def add(name: str, formula: z3.BoolRef) -> None:
-        parts.setdefault(name, []).append(formula)
-
-    vecs = [enc.vector(f"@c{k}") for k in range(len(trace.steps))]
-    for vec in vecs:
-        solver.add(enc.bounds(vec))
-    add("init", enc.initial(vecs[0]))
     names = enc.names
+    index = {n: i for i, n in enumerate(names)}
+    vecs: dict[int, list[z3.ExprRef]] = {}
+
+    def vec(k: int) -> list[z3.ExprRef]:
+        got = vecs.get(k)
+        if got is None:
+            got = vecs[k] = enc.vector(f"@c{k}")
+        return got
+
+    # (name, the (step, variable) pairs it reads, how to build its formula)
+    pieces: list[tuple[str, frozenset[tuple[int, int]], Callable[[], z3.BoolRef]]] = []
+
+    def at(k: int, expr: Expr | None) -> frozenset[tuple[int, int]]:
+        return frozenset() if expr is None else frozenset((k, index[n]) for n in mentioned(expr))
+
+    init = [v.init for v in mission.variables]
+    for i in range(len(names)):
+        pieces.append(("init", frozenset({(0, i)}),
+                       lambda i=i: vec(0)[i] == enc.literal(i, init[i])))
     for k, step in enumerate(trace.steps[:-1]):
         row = mission.row(step.row)
-        v, w = vecs[k], vecs[k + 1]
         outcome = step.outcome
         assert outcome is not None
         tag = f"rows[{row.id}]"
         if row.pre is not None:  # the primitive ran, so its precondition held
-            add(f"{tag}.pre", enc.holds(row.pre.expr, v))
+            pre = row.pre.expr
+            pieces.append((f"{tag}.pre", at(k, pre), lambda k=k, e=pre: enc.holds(e, vec(k))))
         if outcome is Outcome.GIVEUP:
-            add(f"{tag}.giveup", enc.conj([a == b for a, b in zip(w, v)]))
+            for i in range(len(names)):
+                pieces.append((f"{tag}.giveup", frozenset({(k, i), (k + 1, i)}),
+                               lambda k=k, i=i: vec(k + 1)[i] == vec(k)[i]))
             continue
-        guard = enc.own_guard(row, outcome, v)
-        if not z3.is_true(guard):
-            which = "ok_if" if outcome is Outcome.OK else (
-                "fail_if" if row.fail_if is not None or row.kind is RowKind.ACTION else "ok_if")
-            add(f"{tag}.{which}", guard)
+        reads = at(k, row.ok_if.expr if row.ok_if else None) | \
+            at(k, row.fail_if.expr if row.fail_if else None)
+        which = "ok_if" if outcome is Outcome.OK else (
+            "fail_if" if row.fail_if is not None or row.kind is RowKind.ACTION else "ok_if")
+        pieces.append((f"{tag}.{which}", reads,
+                       lambda k=k, row=row, o=outcome: enc.own_guard(row, o, vec(k))))
         contract = (row.post if outcome is Outcome.OK else row.on_fail)
         expr = contract.expr if contract is not None else None
         changeable = set(names) if outcome is Outcome.OK else set(names) - enc.physical
@@ -74,13 +87,28 @@ def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr
         for i, n in enumerate(names):
             if n in free:
                 continue
-            if outcome is Outcome.FAIL and n in enc.physical:
-                add(f"{tag}.restore", w[i] == v[i])
-            else:
-                add(f"{tag}.frame", w[i] == v[i])
+            kind = "restore" if outcome is Outcome.FAIL and n in enc.physical else "frame"
+            pieces.append((f"{tag}.{kind}", frozenset({(k, i), (k + 1, i)}),
+                           lambda k=k, i=i: vec(k + 1)[i] == vec(k)[i]))
         if expr is not None:
-            add(f"{tag}.{'post' if outcome is Outcome.OK else 'on_fail'}", enc.holds(expr, w, v))
-    solver.add(enc.holds(must_hold, vecs[-1]))
+            pieces.append((f"{tag}.{'post' if outcome is Outcome.OK else 'on_fail'}",
+                           at(k, expr) | at(k + 1, expr),
+                           lambda k=k, e=expr: enc.holds(e, vec(k + 1), vec(k))))
+    last = len(trace.steps) - 1
+    keep = _cone(at(last, must_hold), [p[1] for p in pieces])
+    solver = z3.Solver(ctx=ctx)
+    solver.set("random_seed", 0)
+    if timeout is not None:
+        solver.set("timeout", max(1, int(timeout * 1000)))
+    for k, i in sorted(keep):
+        solver.add(enc.bound(i, vec(k)[i]))
+    solver.add(enc.holds(must_hold, vec(last)))
+    parts: dict[str, list[z3.BoolRef]] = {}
+    for name, reads, build in pieces:
+        # a piece that reads nothing is a constant the real trace satisfied: true
+        if reads and reads <= keep:
+            parts.setdefault(name, []).append(build())
+    tracked: dict[str, z3.BoolRef] = {}
     for name, fs in parts.items():
         lit = z3.Bool(name, ctx)
         tracked[name] = lit
@@ -89,6 +117,29 @@ def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr
         return ()
     core = [str(x) for x in solver.unsat_core()]
     return tuple(sorted(_minimise(solver, tracked, core), key=_order))
+
+
+def _cone(seed: frozenset[tuple[int, int]], reads: Sequence[frozenset[tuple[int, int]]]
+          ) -> frozenset[tuple[int, int]]:
+    """The (step, variable) pairs connected to ``seed`` by pieces that read several."""
+    parent: dict[tuple[int, int], tuple[int, int]] = {}
+
+    def find(x: tuple[int, int]) -> tuple[int, int]:
+        root = x
+        while parent.get(root, root) != root:
+            root = parent[root]
+        while parent.get(x, x) != root:
+            parent[x], x = root, parent[x]
+        return root
+    for r in reads:
+        items = list(r)
+        for other in items[1:]:
+            a, b = find(items[0]), find(other)
+            if a != b:
+                parent[b] = a
+    roots = {find(x) for x in seed}
+    everything = set(seed) | {x for r in reads for x in r}
+    return frozenset(x for x in everything if find(x) in roots)
 
 
 def _minimise(solver: z3.Solver, tracked: dict[str, z3.BoolRef], core: Sequence[str]
