@@ -41,8 +41,10 @@ rows:
 """
 
 
-def hard_mission_text(rows: int, seed: int, case: str = "proved") -> str:
-    """A mission of about ``rows`` rows of the shape in the module docstring."""
+def hard_mission_text(rows: int, seed: int, case: str = "proved", max_retries: int = 3) -> str:
+    """A mission of about ``rows`` rows of the shape in the module docstring; the drawn budgets
+    are 1..``max_retries`` (a smaller bound keeps the explicit oracle's product of budget
+    counters small enough for differential tests at 20-40 rows; the planted budgets stay)."""
     if case not in CASES:
         raise ValueError(f"unknown case {case!r} (expected one of {', '.join(CASES)})")
     rng = random.Random(f"{seed}:{rows}:{case}")
@@ -52,7 +54,7 @@ def hard_mission_text(rows: int, seed: int, case: str = "proved") -> str:
     lines = [_HEADER.format(case=case.replace("-", "_"), n=rows)]
 
     def budget() -> int:
-        return rng.randint(1, 3)
+        return rng.randint(1, max_retries)
 
     for b in range(blocks):
         base = 3 + BLOCK * b

@@ -11,11 +11,19 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+import threading
+import time
+
 import z3
 
 from proofs.horn import Atom, Clause, spacer
 
 __all__ = ["ChcResult", "instantiate", "solve", "verification_conditions"]
+
+#: Seconds a Spacer query may run past its timeout before it is interrupted, then abandoned.
+GRACE = 0.25
+#: Attribute set on a z3 context whose Spacer query was abandoned (still running somewhere).
+ABANDONED = "aprim_abandoned"
 
 
 @dataclass(frozen=True)
@@ -28,22 +36,59 @@ class ChcResult:
 
 def solve(ctx: z3.Context, preds: Sequence[z3.FuncDeclRef], clauses: Sequence[Clause],
           variables: Sequence[z3.ExprRef], timeout: float | None) -> ChcResult:
-    """Is some query clause (``head`` None) derivable? Facts/invariant as described above."""
+    """Is some query clause (``head`` None) derivable? Facts/invariant as described above.
+
+    With a ``timeout`` the query runs in a worker thread watched from here: Spacer does not
+    always notice its own ``timeout`` (a 1,000-row exact query ran 200 s past a 3 s one), so
+    at the deadline the context is interrupted, and a query that still has not stopped a
+    moment later is abandoned: the answer is ``unknown`` and the context is marked so that
+    no later query of this check touches it while the worker may still be running."""
+    if getattr(ctx, ABANDONED, False):
+        return ChcResult("unknown", "timeout: an earlier query of this check was abandoned")
     fp = spacer(ctx, timeout)
     bad = z3.Function("Bad", z3.BoolSort(ctx))
     for p in preds:
         fp.register_relation(p)
     fp.register_relation(bad)
-    if variables:
-        fp.declare_var(*variables)
-    for cl in clauses:
+    # Each rule is quantified over the variables it can use (not over every declared one:
+    # with hundreds of budget counters that made adding the rules of a 1,000-row exact
+    # system take minutes).
+    base = [v for v in variables if not _is_counter(v)]
+    stop = None if timeout is None else time.perf_counter() + timeout
+    for k, cl in enumerate(clauses):
+        if stop is not None and k % 64 == 0 and time.perf_counter() > stop:
+            return ChcResult("unknown", f"timeout after {timeout:.3g} s while adding clauses")
         head = cl.head.term() if cl.head is not None else bad()
         body = ([cl.body.term()] if cl.body is not None else []) + [cl.constraint]
-        fp.rule(head, body, name=cl.name)
-    try:
-        answer = fp.query(bad())
-    except z3.Z3Exception as exc:  # pragma: no cover - z3 internal trouble
-        return ChcResult("unknown", f"z3: {exc}")
+        used = list(base)
+        for atom in (cl.body, cl.head):
+            if atom is not None:
+                used += [a for a in atom.args if _is_counter(a)]
+        rule = z3.Implies(z3.And(*body), head) if len(body) > 1 else z3.Implies(body[0], head)
+        fp.add_rule(z3.ForAll(list(dict.fromkeys(used)), rule) if used else rule, name=cl.name)
+    got: dict[str, object] = {}
+
+    def run() -> None:
+        try:
+            got["answer"] = fp.query(bad())
+        except z3.Z3Exception as exc:  # pragma: no cover - z3 internal trouble
+            got["error"] = exc
+    if timeout is None:
+        run()
+    else:
+        worker = threading.Thread(target=run, name="spacer", daemon=True)
+        worker.start()
+        worker.join(timeout + GRACE)
+        if worker.is_alive():
+            ctx.interrupt()
+            worker.join(GRACE)
+        if worker.is_alive():
+            setattr(ctx, ABANDONED, True)
+            return ChcResult("unknown", f"timeout: Spacer did not stop within {timeout:.3g} s "
+                             "(query abandoned)")
+    if "error" in got or "answer" not in got:
+        return ChcResult("unknown", f"z3: {got.get('error', 'no answer')}")
+    answer = got["answer"]
     if answer == z3.unsat:
         live = _derivable(clauses)
         false = z3.BoolVal(False, ctx)
@@ -61,6 +106,11 @@ def solve(ctx: z3.Context, preds: Sequence[z3.FuncDeclRef], clauses: Sequence[Cl
         names = {p.name() for p in preds}
         return ChcResult("sat", facts=_facts(fp.get_answer(), names))
     return ChcResult("unknown", fp.reason_unknown() or "spacer gave up")
+
+
+def _is_counter(v: z3.ExprRef) -> bool:
+    """A budget counter constant of :class:`proofs.horn.HornSystem` (``spent<row>``)."""
+    return z3.is_const(v) and v.decl().name().startswith("spent")
 
 
 def _solution(answer: z3.ExprRef) -> dict[str, z3.ExprRef]:

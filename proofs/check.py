@@ -22,6 +22,8 @@ from spec.model import Mission
 __all__ = ["ENGINES", "check", "recheck", "to_smtlib"]
 
 ENGINES = ("z3", "explicit")
+#: Certificate scripts re-checked between two looks at the whole check's deadline.
+RECHECK_BATCH = 16
 
 
 def check(mission: Mission, *, engine: str = "z3", timeout: float | None = None,
@@ -47,7 +49,8 @@ def check(mission: Mission, *, engine: str = "z3", timeout: float | None = None,
     if engine == "z3":
         z = check_z3(mission, timeout=timeout)
         verdicts, warnings = z.verdicts, z.warnings
-        verdicts += check_properties(mission, engine="z3", timeout=timeout,  # issue 14
+        left = None if timeout is None else max(0.001, timeout - (time.perf_counter() - t0))
+        verdicts += check_properties(mission, engine="z3", timeout=left,  # issue 14
                                      validate=validate)
         if validate:
             deadline = None if timeout is None else t0 + timeout
@@ -75,10 +78,19 @@ def _validated(verdict: Verdict, deadline: float | None = None,
         return replace(verdict, status=Status.UNKNOWN,
                        message=f"{verdict.message}; but the timeout ran out before its "
                        "certificate was re-checked, so it is not reported as proved")
-    ok = bool(cert.smtlib) and (not todo or _recheck(
-        replace(cert, smtlib=todo), timeout=60.0 if deadline is None else max(0.001, deadline - t0)))
-    if ok:
-        done.update(todo)
+    ok = bool(cert.smtlib)
+    for k in range(0, len(todo), RECHECK_BATCH):  # the deadline is watched between batches
+        batch = todo[k:k + RECHECK_BATCH]
+        now = time.perf_counter()
+        if deadline is not None and now >= deadline:
+            return replace(verdict, status=Status.UNKNOWN, seconds=verdict.seconds + now - t0,
+                           message=f"{verdict.message}; but the timeout ran out while its "
+                           "certificate was being re-checked, so it is not reported as proved")
+        left = 60.0 if deadline is None else max(0.001, deadline - now)
+        if not _recheck(replace(cert, smtlib=batch), timeout=left):
+            ok = False
+            break
+        done.update(batch)
     spent = verdict.seconds + time.perf_counter() - t0
     if ok:
         return replace(verdict, seconds=spent)

@@ -19,6 +19,7 @@ Each clause is kept as a :class:`Clause` (body predicate, constraint, head) so t
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -28,7 +29,11 @@ from proofs.encoding import Encoding
 from proofs.structure import Edge, EdgeKind, RowGraph
 from spec.model import Mission
 
-__all__ = ["Atom", "Clause", "HornSystem", "spacer"]
+__all__ = ["Atom", "BuildTimeout", "Clause", "HornSystem", "spacer"]
+
+
+class BuildTimeout(Exception):
+    """The deadline passed while a Horn system was being built (the query is UNKNOWN)."""
 
 
 @dataclass(frozen=True)
@@ -71,7 +76,9 @@ class HornSystem:
     """The reachability clauses of a mission (restricted to ``rows`` when given)."""
 
     def __init__(self, mission: Mission, enc: Encoding, graph: RowGraph, *, exact: bool,
-                 rows: Iterable[int] | None = None) -> None:
+                 rows: Iterable[int] | None = None, stop: float | None = None) -> None:
+        """``stop``: a ``time.perf_counter`` value past which building raises
+        :class:`BuildTimeout` (a 1,000-row exact system takes seconds of z3-API work)."""
         self.mission, self.enc, self.graph, self.exact = mission, enc, graph, exact
         self.rows = sorted(rows) if rows is not None else [r.id for r in mission.rows]
         keep = set(self.rows)
@@ -96,7 +103,9 @@ class HornSystem:
             zero = [self.c[b] == 0 for b in self.counters[start]]
             self.clauses.append(Clause("init", None, enc.conj([enc.initial(enc.cur)] + zero),
                                        head))
-        for r in self.rows:
+        for k, r in enumerate(self.rows):
+            if stop is not None and k % 32 == 0 and time.perf_counter() > stop:
+                raise BuildTimeout(f"timeout while building the Horn clauses ({k} rows)")
             for e in graph.out.get(r, ()):
                 if e.dst is not None and e.dst in keep:
                     self.clauses.append(self.edge_clause(e))

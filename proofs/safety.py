@@ -9,6 +9,7 @@ an invariant. Every PROVED verdict carries its invariant as SMT-LIB2 verificatio
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -18,7 +19,7 @@ from proofs.bmc import follow_rows, row_path, shortest_path
 from proofs.certificates import scripts_for, vacuous_script
 from proofs.chc import ChcResult, solve, verification_conditions
 from proofs.encoding import Encoding
-from proofs.horn import Clause, HornSystem
+from proofs.horn import BuildTimeout, Clause, HornSystem
 from proofs.structure import RowGraph
 from proofs.traces import Fact, bridge, follow, make_trace
 from proofs.verdict import Certificate, Trace
@@ -77,8 +78,13 @@ class SafetyChecker:
     def check_exact(self, bad: BadFn, rows: Sequence[Row], title: str,
                     lemmas: Sequence[tuple[str, list[z3.BoolRef]]] = ()) -> SafetyResult:
         """The exact system (SCC-local counters) over the rows that can reach ``rows``."""
-        hs = HornSystem(self.mission, self.enc, self.graph, exact=True,
-                        rows=self.ancestors(rows))
+        left = self.deadline()
+        try:
+            hs = HornSystem(self.mission, self.enc, self.graph, exact=True,
+                            rows=self.ancestors(rows),
+                            stop=None if left is None else time.perf_counter() + left)
+        except BuildTimeout as exc:
+            return SafetyResult(None, str(exc))
         result, clauses = self.run(hs, bad, rows)
         if result.status == "unsat":
             return SafetyResult(True, certificate=self.certificate(
