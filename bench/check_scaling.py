@@ -18,8 +18,11 @@ Run: ``python bench/check_scaling.py [--cap 60] [--sizes 10 100 1000 10000]``.
 
 ``--hard`` measures the hard tables of :mod:`hard_tables` instead (issue #20): per size and
 case the z3 verdicts, seconds (certificates re-checked) with ``--cap`` as the whole check's
-timeout, the exact (budget-counter) Spacer queries it needed ("fallback queries"), and SPIN
-and Storm on the same models, each in a child process killed at ``--tool-cap`` seconds.
+timeout, the exact (budget-counter) Spacer queries it needed ("fallback queries"), the same
+check with budget refinement off as the baseline ("base s", "u" = some obligation UNKNOWN at the
+cap) and the ratio base / z3, SPIN and Storm on the same models, each in a child process
+killed at ``--tool-cap`` seconds, and per size how long a ``timeout=2`` check on the exact path
+takes to return.
 """
 
 from __future__ import annotations
@@ -178,10 +181,15 @@ def hard(sizes: list[int], cap: float, tool_cap: float, seed: int) -> None:
     termination.TerminationChecker.query = counted_tier  # type: ignore[method-assign]
     safety.SafetyChecker.check_exact = counted_exact  # type: ignore[method-assign]
     safety.SafetyChecker.check = counted  # type: ignore[method-assign]
+    import proofs.refinement as refinement
+
+    rounds = refinement.MAX_ROUNDS
     print(f"z3: proofs.check, whole-check timeout {cap:g} s, certificates re-checked; "
-          f"SPIN/Storm capped at {tool_cap:g} s (local budgets)")
-    print(f"{'rows':>6} {'case':<15} {'z3 s':>7} {'exact q':>7}  {'z3 verdicts':<60} "
-          f"{'SPIN':<28} Storm")
+          f"SPIN/Storm capped at {tool_cap:g} s (local budgets); base s: the same check with "
+          "budget refinement off (the whole-prefix exact query before it), same cap; "
+          "ratio = base / z3")
+    print(f"{'rows':>6} {'case':<15} {'z3 s':>7} {'exact q':>7} {'base s':>7} {'ratio':>7}  "
+          f"{'z3 verdicts':<60} {'SPIN':<28} Storm")
     for size in sizes:
         for case in CASES:
             text = hard_mission_text(size, seed, case)
@@ -191,10 +199,26 @@ def hard(sizes: list[int], cap: float, tool_cap: float, seed: int) -> None:
             z = check(mission, timeout=cap)
             seconds = time.perf_counter() - t0
             verdicts = " ".join(f"{v.obligation}={v.status.value}" for v in z.verdicts[1:])
+            exact_q = calls[0]
+            refinement.MAX_ROUNDS = 0
+            t0 = time.perf_counter()
+            b = check(mission, timeout=cap)
+            base = time.perf_counter() - t0
+            refinement.MAX_ROUNDS = rounds
+            base_cell = f"{base:.2f}" + ("u" if b.exit_code() == 3 else "")
             spin = _capped("spin", text, tool_cap) if tool_cap > 0 else "-"
             storm = _capped("storm", text, tool_cap) if tool_cap > 0 else "-"
-            print(f"{len(mission.rows):>6} {case:<15} {seconds:>7.2f} {calls[0]:>7}  "
+            print(f"{len(mission.rows):>6} {case:<15} {seconds:>7.2f} {exact_q:>7} "
+                  f"{base_cell:>7} {base / seconds:>6.1f}x  "
                   f"{verdicts:<60} {spin:<28} {storm}", flush=True)
+        # the whole-check timeout on the old exact path (refinement off): how far past it?
+        mission = load_mission_text(hard_mission_text(size, seed, "budget-refuted"), "b.yaml")
+        refinement.MAX_ROUNDS = 0
+        t0 = time.perf_counter()
+        b = check(mission, timeout=2.0)
+        refinement.MAX_ROUNDS = rounds
+        print(f"{len(mission.rows):>6} timeout 2 s on the exact path: returned after "
+              f"{time.perf_counter() - t0:.2f} s, exit {b.exit_code()}", flush=True)
 
 
 def main() -> None:

@@ -8,11 +8,10 @@ order), read from Spacer's hyper-resolution proof.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
-
 import threading
 import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 
 import z3
 
@@ -110,7 +109,7 @@ def solve(ctx: z3.Context, preds: Sequence[z3.FuncDeclRef], clauses: Sequence[Cl
 
 def _is_counter(v: z3.ExprRef) -> bool:
     """A budget counter constant of :class:`proofs.horn.HornSystem` (``spent<row>``)."""
-    return z3.is_const(v) and v.decl().name().startswith("spent")
+    return bool(z3.is_const(v) and v.decl().name().startswith("spent"))
 
 
 def _solution(answer: z3.ExprRef) -> dict[str, z3.ExprRef]:

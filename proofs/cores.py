@@ -18,13 +18,14 @@ In the style of z3's ``examples/python/mini_ic3.py``: ``check(assumptions)`` and
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from functools import partial
 
 import z3
 
 from proofs.encoding import Encoding
 from proofs.verdict import Trace
 from spec.expr import Expr, mentioned
-from spec.model import Mission, Outcome, RowKind
+from spec.model import Mission, Outcome, Row, RowKind
 
 __all__ = ["contract_core", "core_label"]
 
@@ -58,9 +59,21 @@ def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr
         return frozenset() if expr is None else frozenset((k, index[n]) for n in mentioned(expr))
 
     init = [v.init for v in mission.variables]
+
+    def initial(i: int) -> z3.BoolRef:
+        return enc.conj([vec(0)[i] == enc.literal(i, init[i])])
+
+    def same(k: int, i: int) -> z3.BoolRef:
+        return enc.conj([vec(k + 1)[i] == vec(k)[i]])
+
+    def holds(e: Expr, k: int, old: int | None) -> z3.BoolRef:
+        return enc.holds(e, vec(k), None if old is None else vec(old))
+
+    def guard(row: Row, outcome: Outcome, k: int) -> z3.BoolRef:
+        return enc.own_guard(row, outcome, vec(k))
     for i in range(len(names)):
         pieces.append(("init", frozenset({(0, i)}),
-                       lambda i=i: vec(0)[i] == enc.literal(i, init[i])))
+                       partial(initial, i)))
     for k, step in enumerate(trace.steps[:-1]):
         row = mission.row(step.row)
         outcome = step.outcome
@@ -68,18 +81,18 @@ def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr
         tag = f"rows[{row.id}]"
         if row.pre is not None:  # the primitive ran, so its precondition held
             pre = row.pre.expr
-            pieces.append((f"{tag}.pre", at(k, pre), lambda k=k, e=pre: enc.holds(e, vec(k))))
+            pieces.append((f"{tag}.pre", at(k, pre), partial(holds, pre, k, None)))
         if outcome is Outcome.GIVEUP:
             for i in range(len(names)):
                 pieces.append((f"{tag}.giveup", frozenset({(k, i), (k + 1, i)}),
-                               lambda k=k, i=i: vec(k + 1)[i] == vec(k)[i]))
+                               partial(same, k, i)))
             continue
         reads = at(k, row.ok_if.expr if row.ok_if else None) | \
             at(k, row.fail_if.expr if row.fail_if else None)
         which = "ok_if" if outcome is Outcome.OK else (
             "fail_if" if row.fail_if is not None or row.kind is RowKind.ACTION else "ok_if")
         pieces.append((f"{tag}.{which}", reads,
-                       lambda k=k, row=row, o=outcome: enc.own_guard(row, o, vec(k))))
+                       partial(guard, row, outcome, k)))
         contract = (row.post if outcome is Outcome.OK else row.on_fail)
         expr = contract.expr if contract is not None else None
         changeable = set(names) if outcome is Outcome.OK else set(names) - enc.physical
@@ -89,11 +102,11 @@ def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr
                 continue
             kind = "restore" if outcome is Outcome.FAIL and n in enc.physical else "frame"
             pieces.append((f"{tag}.{kind}", frozenset({(k, i), (k + 1, i)}),
-                           lambda k=k, i=i: vec(k + 1)[i] == vec(k)[i]))
+                           partial(same, k, i)))
         if expr is not None:
             pieces.append((f"{tag}.{'post' if outcome is Outcome.OK else 'on_fail'}",
                            at(k, expr) | at(k + 1, expr),
-                           lambda k=k, e=expr: enc.holds(e, vec(k + 1), vec(k))))
+                           partial(holds, expr, k + 1, k)))
     last = len(trace.steps) - 1
     keep = _cone(at(last, must_hold), [p[1] for p in pieces])
     solver = z3.Solver(ctx=ctx)

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 from proofs.structure import EdgeKind
 from proofs.valuesets import Images, ValueGraph
-from proofs.verdict import Certificate, Trace
+from proofs.verdict import Trace
 from spec.model import Mission
 
 __all__ = ["MAX_ROUNDS", "NodeTest", "Refined", "blocking_budgets", "refine"]
