@@ -46,7 +46,7 @@ class CounterCertificates:
         self.tracked = vg.tracked
         self.domains: list[Sequence[Value]] = [v.domain() for v in mission.variables]
         self._order = {r.id: k for k, r in enumerate(mission.rows)}
-        self._inv: dict[tuple[int, bool], str] = {}
+        self._inv: dict[tuple[int, bool, bool], str] = {}
         self._effects: dict[tuple[int, Outcome], str] = {}
 
     def counters(self, row: int) -> tuple[int, ...]:
@@ -54,8 +54,14 @@ class CounterCertificates:
         scc = self.graph.scc_of[row]
         return tuple(b for b in self.tracked if self.graph.scc_of[b] == scc)
 
-    def inv(self, row: int, nxt: bool = False) -> str:
-        key = (row, nxt)
+    def claims(self) -> tuple[tuple[int, str], ...]:
+        """``Inv_row`` of every row in the vocabulary of ``Certificate.invariant`` (budgets as
+        ``|spent@<row>|``; untracked ones not mentioned, hence unconstrained; unreached rows:
+        false), for a stand-alone certificate."""
+        return tuple((r.id, self.inv(r.id, claim=True)) for r in self.mission.rows)
+
+    def inv(self, row: int, nxt: bool = False, claim: bool = False) -> str:
+        key = (row, nxt, claim)
         got = self._inv.get(key)
         if got is not None:
             return got
@@ -78,7 +84,8 @@ class CounterCertificates:
                         parts.append(disj([t.equals(i, x, nxt) for x in sorted(
                             allowed, key=list(self.domains[i]).index)]))
                 else:
-                    name = _spent(counters[i - n], nxt)
+                    name = f"|spent@{counters[i - n]}|" if claim \
+                        else _spent(counters[i - n], nxt)
                     top = self.mission.row(counters[i - n]).retries or 0
                     if allowed is None:
                         parts.append(f"(and (>= {name} 0) (<= {name} {top}))")
@@ -154,4 +161,4 @@ class CounterCertificates:
             f"{title}: one invariant per row over the values and the budget counters of rows "
             f"{list(self.tracked)} (tracked exactly inside their SCCs, reset on entry; other "
             "budgets abstracted away); each script is init => Inv, Inv and step => Inv', or "
-            "Inv => property, negated",))
+            "Inv => property, negated",), invariant=self.claims())

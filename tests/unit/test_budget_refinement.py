@@ -62,6 +62,8 @@ def test_budget_proved_has_a_counter_certificate_without_exact_queries(
     assert cert is not None and recheck(cert)
     assert any("tracked exactly" in n for n in cert.notes), cert.notes
     assert any("spent" in s for s in cert.smtlib)
+    # handed out for stand-alone certificates too: per row, over values and tracked budgets
+    assert any("|spent@" in term for _row, term in cert.invariant), cert.invariant[:3]
     # the counter is what the proof needs: without its guard the invariant is not inductive
     broken = [s.replace("(< spent", "(<= spent") for s in cert.smtlib]
     assert not recheck(type(cert)(cert.kind, tuple(broken), cert.notes))
