@@ -155,14 +155,27 @@ def _cone(seed: frozenset[tuple[int, int]], reads: Sequence[frozenset[tuple[int,
     return frozenset(x for x in everything if find(x) in roots)
 
 
+#: Solver calls spent shrinking a core (each drops one name or confirms it is needed).
+MAX_MINIMISE = 48
+
+
 def _minimise(solver: z3.Solver, tracked: dict[str, z3.BoolRef], core: Sequence[str]
               ) -> list[str]:
-    """Drop every name the core does not need (deletion-based: the result is minimal)."""
+    """Drop every name the core does not need (deletion-based, each success replaced by the
+    solver's new, often smaller core). Minimal when it ends within :data:`MAX_MINIMISE`
+    calls; past that (a long trace whose frame conditions all matter) the core found so far,
+    which is still a core."""
     keep = list(core)
-    for name in list(keep):
+    tried: set[str] = set()
+    for _ in range(MAX_MINIMISE):
+        name = next((n for n in keep if n not in tried), None)
+        if name is None:
+            break
+        tried.add(name)
         trial = [n for n in keep if n != name]
         if solver.check(*[tracked[n] for n in trial]) == z3.unsat:
-            keep = trial
+            smaller = {str(x) for x in solver.unsat_core()}
+            keep = [n for n in trial if n in smaller]
     return keep
 
 
