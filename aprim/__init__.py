@@ -93,8 +93,8 @@ def campaign(mission: Mission | str | Path, *, runs: int = 20, seed: int = 0,
     """A seeded MuJoCo campaign of ``runs`` runs with random worlds and faults: outcomes,
     restores, contract violations (read through the binding's predicates) and the GOAL rate
     with its interval next to the Markov prediction (``summary_text()``)."""
-    from aprim.sim_campaign import run_sim_campaign
     from backends.bound import bind
+    from backends.mujoco_campaign import run_sim_campaign
     from planner.verification import verify
 
     m, w, b = _mission_and_world(mission, world, binding)

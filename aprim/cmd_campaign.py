@@ -1,6 +1,6 @@
 """``aprim campaign``: many seeded runs with injected failures, on the abstract or the sim backend.
 
-The work is in :mod:`planner.campaign` (abstract) and :mod:`aprim.sim_campaign` (MuJoCo);
+The work is in :mod:`backends.abstract_campaign` and :mod:`backends.mujoco_campaign` (MuJoCo);
 this module checks which flags go with which backend and prints or writes the results.
 """
 
@@ -54,7 +54,7 @@ def _shown(path: Path, staged: Path, given: str) -> Path:
 
 
 def _cmd_campaign(args: argparse.Namespace) -> int:
-    from planner.campaign import replay_schedule
+    from backends.abstract_campaign import replay_schedule
     from planner.fault_plans import load_fault_plan
     from spec.bundled import resolve_mission_path
     from spec.loader import load_mission
@@ -93,7 +93,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
 
 def _abstract_campaign(args: argparse.Namespace, mission: Mission, plan: Any,
                        out: Path | None) -> int:
-    from planner.campaign import run_campaign
+    from backends.abstract_campaign import run_campaign
 
     result = run_campaign(mission, args.runs, seed=args.seed,
                           workers=min(args.workers, args.runs),
@@ -147,7 +147,7 @@ def _campaign_sim(args: argparse.Namespace) -> int:
 
 def _sim_campaign(args: argparse.Namespace, mission: Mission, world: Any, binding: Any,
                   v: Any, out: Path | None) -> int:
-    from aprim.sim_campaign import replay_run, run_sim_campaign
+    from backends.mujoco_campaign import replay_run, run_sim_campaign
 
     if args.run_index is not None:
         r = replay_run(mission, world, args.seed, args.run_index, args.keep_faults, v,

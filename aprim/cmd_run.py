@@ -1,6 +1,6 @@
 """``aprim run`` and ``aprim replay``: execute one mission (MuJoCo or abstract), re-run a trace.
 
-The sim path is in :mod:`aprim.sim_run`, the abstract one in :mod:`planner.abstract_run`.
+The sim path is in :mod:`aprim.sim_run`, the abstract one in :mod:`backends.abstract_run`.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ __all__ = ["add_replay", "add_run"]
 
 
 def _cmd_replay(args: argparse.Namespace) -> int:
-    from planner.replay import replay
+    from backends.abstract_run import replay
     from planner.trace import read_trace
 
     if read_trace(args.trace).header["backend"] == "sim":  # re-run it in MuJoCo
@@ -56,7 +56,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _run_abstract(args: argparse.Namespace) -> int:
-    from planner.abstract_run import run_abstract
+    from backends.abstract_run import run_abstract
     from planner.fault_plans import load_fault_plan
     from spec.bundled import resolve_mission_path
     from spec.loader import load_mission

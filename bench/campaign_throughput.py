@@ -17,7 +17,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from planner.campaign import run_campaign  # noqa: E402
+from backends.abstract_campaign import run_campaign  # noqa: E402
 from planner.engines import ray_available  # noqa: E402
 from planner.fault_plans import Rates  # noqa: E402
 from planner.verification import Verification  # noqa: E402

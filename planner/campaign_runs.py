@@ -10,19 +10,29 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
-from planner.abstract_backend import BackendFactory
 from planner.compiled import CompiledMission, Edge
 from planner.executor import Executor, RunStatus
-from planner.fault_plans import FaultPlan, Rates
+from planner.fault_plans import FaultPlan, Memo, Rates
+from planner.registry import Backend
 from planner.search import Planner
 from planner.shrink import Signature, signature
 from planner.verification import Verification
 from spec.model import Mission, Outcome, RowKind
 
-__all__ = ["CampaignSpec", "ChunkResult", "FailedRun", "merge_chunks", "run_chunk", "run_seeds"]
+__all__ = [
+    "CampaignSpec",
+    "ChunkResult",
+    "FailedRun",
+    "ResettableBackend",
+    "WorldFactory",
+    "merge_chunks",
+    "run_chunk",
+    "run_seeds",
+]
 
 SEED_BLOCK = 1024
 
@@ -41,6 +51,23 @@ def run_seeds(seed: int, start: int, stop: int) -> list[int]:
     return out
 
 
+class ResettableBackend(Backend, Protocol):
+    """A backend a chunk reuses run after run: ``reset`` starts a new run, ``choices`` are the
+    fault plan's outcomes of the current one (what a failing run's schedule is made of)."""
+
+    choices: list[Outcome]
+
+    def reset(self, fault_plan: FaultPlan, seed: int) -> None: ...
+
+
+class WorldFactory(Protocol):
+    """Builds a chunk's backend (picklable; the abstract backend's is
+    :class:`backends.abstract_backend.BackendFactory`)."""
+
+    def __call__(self, compiled: CompiledMission, plan: FaultPlan, seed: int,
+                 memo: Memo | None = None) -> ResettableBackend: ...
+
+
 @dataclass(frozen=True, slots=True)
 class CampaignSpec:
     """What every worker needs (picklable)."""
@@ -50,7 +77,7 @@ class CampaignSpec:
     seed: int
     step_limit: int
     verification: Verification
-    backend: BackendFactory = BackendFactory()
+    backend: WorldFactory
     keep: int = 3   # failing runs kept per failure signature per chunk
 
 

@@ -50,7 +50,7 @@ def aprim_load() -> Callable[[str | Path], Any]:
 
 @pytest.fixture()
 def aprim_campaign(request: pytest.FixtureRequest) -> Callable[..., Any]:
-    from planner.campaign import run_campaign
+    from backends.abstract_campaign import run_campaign
 
     seed = int(request.config.getoption("--aprim-seed"))
     default_runs = int(request.config.getoption("--aprim-runs"))

@@ -1,27 +1,23 @@
-"""``aprim replay TRACE``: re-run a recorded run and report the first divergence.
+"""``aprim replay TRACE``: the comparison of a re-run with its recorded trace.
 
-The mission is read from the file the header names (its SHA-256 must match), the fault plan
-and seed from the header; the abstract backend then makes the same choices, so a faithful
-implementation reproduces every step. Wall-clock times are not compared.
+The mission is read from the file the header names (its SHA-256 must match); a backend re-runs
+it (the abstract one: :func:`backends.abstract_run.replay`; MuJoCo: :mod:`aprim.sim_replay`) and
+:func:`compare_to_trace` reports the first divergence. Wall-clock times are not compared.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import Enum
-from pathlib import Path
 from typing import Any
 
-from planner.abstract_backend import BackendFactory
-from planner.executor import Executor, RunResult, RunStatus
-from planner.fault_plans import fault_plan_from_json
-from planner.trace import TraceFile, end_json, file_sha256, read_trace, step_json
-from planner.verification import Verification
+from planner.executor import RunResult, RunStatus
+from planner.trace import TraceFile, end_json, file_sha256, step_json
 from spec.errors import Location, SpecError
 from spec.loader import load_mission
 from spec.model import Mission, Outcome
 
-__all__ = ["ReplayResult", "ReplayStatus", "compare_to_trace", "mission_of_trace", "replay"]
+__all__ = ["ReplayResult", "ReplayStatus", "compare_to_trace", "mission_of_trace"]
 
 _COMPARED = ("row", "primitive", "param", "outcome", "exhausted", "next", "before", "after",
              "spent_before", "spent_after", "monitor", "sim_time")
@@ -66,35 +62,6 @@ def mission_of_trace(trace: TraceFile) -> Mission:
         raise SpecError(head, "header.mission_sha256",
                         f"{h['mission_file']} changed since the trace was recorded")
     return load_mission(h["mission_file"])
-
-
-def replay(trace_path: str | Path, *, mission: Mission | None = None,
-           backend: BackendFactory | None = None) -> ReplayResult:
-    """Re-run the trace at ``trace_path`` on the abstract backend and compare.
-
-    Raises :class:`SpecError` for a bad trace (truncated, edited, wrong format), a mission
-    file that changed since, or a backend the replay does not support (a MuJoCo trace is
-    replayed by :func:`aprim.sim_replay.replay_sim`, which ``aprim replay`` calls for it).
-    """
-    trace = read_trace(trace_path)
-    h = trace.header
-    head = Location(trace.path, 1, 1)
-    if h["backend"] != "abstract":
-        raise SpecError(head, "header.backend",
-                        f"replay runs the abstract backend; this trace is from {h['backend']!r}")
-    if mission is None:
-        mission = mission_of_trace(trace)
-    if mission.name != h["mission"]:
-        raise SpecError(head, "header.mission",
-                        f"trace is of mission {h['mission']!r}, not {mission.name!r}")
-    if h["fault_plan"] is None:
-        raise SpecError(head, "header.fault_plan", "the trace records no fault plan")
-    plan = fault_plan_from_json(h["fault_plan"], head, "header.fault_plan")
-    verification = Verification(True, h["verified"], "replay of a recorded run")
-    ex = Executor(mission, verification=verification, step_limit=h["step_limit"])
-    world = (backend or BackendFactory())(ex.compiled, plan, h["seed"])
-    result = ex.run(world, seed=h["seed"], record=True)
-    return compare_to_trace(trace, mission, result, tuple(world.choices))
 
 
 def compare_to_trace(trace: TraceFile, mission: Mission, result: RunResult,

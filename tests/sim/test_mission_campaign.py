@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from aprim.sim_campaign import run_sim_campaign
+from backends.mujoco_campaign import run_sim_campaign
 from planner.verification import verify
 from proofs.markov import analyze
 from proofs.rates import load_rates

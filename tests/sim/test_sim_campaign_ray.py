@@ -9,7 +9,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from aprim.sim_campaign import run_sim_campaign
+from backends.mujoco_campaign import run_sim_campaign
 from planner.engines import ray_available
 from planner.verification import verify
 from planner.world_campaign import WorldRun

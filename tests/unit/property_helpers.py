@@ -8,7 +8,7 @@ from pathlib import Path
 
 from hypothesis import strategies as st
 
-from planner.abstract_backend import BackendFactory
+from backends.abstract_backend import BackendFactory
 from planner.executor import Executor, RunResult
 from planner.fault_plans import Schedule
 from proofs.traces import state_of

@@ -54,7 +54,7 @@ def test_a_worker_that_died_once_has_its_task_rerun(tmp_path: Path) -> None:
 
 
 def test_lost_runs_make_the_campaign_exit_1_with_its_summary() -> None:
-    from planner.campaign import run_campaign
+    from backends.abstract_campaign import run_campaign
     from spec.loader import load_mission
 
     ok = run_campaign(load_mission(TINY), 40, seed=1)

@@ -46,6 +46,9 @@ EXCEPTIONS: dict[tuple[str, str], str] = {
     ("sim.view_generator", "primitives.perception"): "labelled views for the vision "
                                                      "benchmark solve the arm with SEARCH's code",
     ("sim.view_generator", "primitives.vision"): "the vision benchmark's view type",
+    ("planner.pytest_plugin", "backends"): "the pytest plug-in's campaign fixture runs the "
+                                           "abstract campaign (issue 18 moves the plug-in "
+                                           "out of planner/)",
 }
 
 
@@ -126,6 +129,7 @@ def test_every_exception_is_still_needed() -> None:
     ("sim", "from primitives.navigation.move_to import MoveTo", "sim: robot interface, map"),
     ("sim", "from planner.registry import Registry", "sim never the planner"),
     ("planner", "from sim.world import World", "planner never sim"),
+    ("planner", "from backends.abstract_run import run_abstract", "planner never backends"),
     ("backends", "from aprim import load", "backends below aprim"),
 ])
 def test_a_planted_wrong_arrow_is_caught(tmp_path: Path, pkg: str, planted: str,

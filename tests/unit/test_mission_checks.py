@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
+from backends.abstract_campaign import run_campaign
 from planner.calibration import ObservedRates, predicted_goal_rate
-from planner.campaign import run_campaign
 from planner.compiled import CompiledMission
 from planner.conformance import check_conformance
 from planner.counterexample import load_counterexample
@@ -32,7 +32,7 @@ def _book():  # type: ignore[no-untyped-def]
 
 def test_an_abstract_run_conforms_and_a_doctored_one_does_not() -> None:
     m = _book()
-    from planner.abstract_backend import BackendFactory
+    from backends.abstract_backend import BackendFactory
     from planner.executor import Executor
 
     ex = Executor(m, unverified=True)

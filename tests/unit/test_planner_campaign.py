@@ -8,7 +8,8 @@ import xml.etree.ElementTree as ET
 import pytest
 from planner_helpers import book, book_without_budget, oracle_checker
 
-from planner.campaign import run_campaign, wilson
+from backends.abstract_campaign import run_campaign
+from planner.campaign import wilson
 from planner.campaign_runs import run_seeds
 from planner.engines import chunk_ranges, ray_available
 from planner.executor import RunStatus
@@ -102,8 +103,9 @@ def test_book_campaign_10000_runs_30_percent_failure() -> None:
 
 
 def test_replay_schedule_writes_a_replayable_trace(tmp_path) -> None:  # type: ignore
-    from planner.campaign import replay_schedule
-    from planner.replay import ReplayStatus, replay
+    from backends.abstract_campaign import replay_schedule
+    from backends.abstract_run import replay
+    from planner.replay import ReplayStatus
     from spec.errors import SpecError
 
     m = book()

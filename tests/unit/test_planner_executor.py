@@ -7,8 +7,8 @@ from collections.abc import Mapping
 import pytest
 from planner_helpers import book, book_without_budget, oracle_checker
 
-from planner.abstract_backend import AbstractBackend, AbstractPrimitive, abstract_backend
-from planner.abstract_run import run_abstract
+from backends.abstract_backend import AbstractBackend, AbstractPrimitive, abstract_backend
+from backends.abstract_run import run_abstract
 from planner.compiled import CompiledMission, Edge
 from planner.executor import Executor, RunStatus, execute
 from planner.fault_plans import Rates, Schedule, parse_schedule

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule
 from planner_helpers import goal_reachable
 
-from planner.abstract_backend import AbstractBackend
+from backends.abstract_backend import AbstractBackend
 from planner.executor import Executor, RunResult, RunStatus
 from planner.model_graph import model_facts
 from planner.strategies import fault_plans, missions

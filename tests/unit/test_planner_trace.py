@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 from planner_helpers import BOOK
 
-from planner.abstract_backend import AbstractPrimitive, abstract_backend
-from planner.abstract_run import run_abstract
+from backends.abstract_backend import AbstractPrimitive, abstract_backend
+from backends.abstract_run import replay, run_abstract
 from planner.fault_plans import (
     RandomSchedules,
     Rates,
@@ -20,7 +20,7 @@ from planner.fault_plans import (
     load_fault_plan,
     parse_schedule,
 )
-from planner.replay import ReplayStatus, replay
+from planner.replay import ReplayStatus
 from planner.trace import read_trace, write_atomic
 from planner.verification import Verification
 from spec.errors import Location, SpecError

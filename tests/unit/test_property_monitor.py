@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.campaign import replay_schedule, run_campaign
+from backends.abstract_campaign import replay_schedule, run_campaign
 from planner.executor import RunStatus
 from planner.fault_plans import parse_schedule
 from planner.property_monitor import PropertyMonitor

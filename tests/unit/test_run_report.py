@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.abstract_run import run_abstract
+from backends.abstract_run import run_abstract
 from planner.run_report import ReportInputs, write_run_report
 from proofs import check
 from proofs.report import report_json

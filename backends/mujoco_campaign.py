@@ -1,6 +1,6 @@
-"""Composition of ``aprim campaign --backend sim``: the planner's campaign machinery
-(:mod:`planner.world_campaign`) running :func:`backends.mujoco_run.run_in_sim` on the random worlds
-and faults of :mod:`sim.campaign_faults`. Wiring only; see docs/mission.md."""
+"""The MuJoCo backend's campaign (``aprim campaign --backend sim``): the planner's campaign
+machinery (:mod:`planner.world_campaign`) running :func:`backends.mujoco_run.run_in_sim` on the
+random worlds and faults of :mod:`sim.campaign_faults`. Wiring only; see docs/mission.md."""
 
 from __future__ import annotations
 
