@@ -31,6 +31,7 @@ __all__ = [
     "RangeScan",
     "Robot",
     "RobotDescription",
+    "Wrench",
     "forward_kinematics",
 ]
 
@@ -57,6 +58,19 @@ class HandState:
     efforts: tuple[float, ...]
     pad_forces: tuple[float, ...]
     finger_contacts: tuple[bool, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Wrench:
+    """What the wrist force-torque sensor reads: the force (N) and torque (N·m) the hand and
+    whatever it holds exert on the wrist, in the last arm link's frame (see
+    :func:`forward_kinematics`). Holding a book still, ``force`` is the weight of hand and book
+    pulling down; a surface taking the book's weight takes that share off it.
+    """
+
+    stamp: float
+    force: tuple[float, float, float]
+    torque: tuple[float, float, float]
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,7 +126,8 @@ class RobotDescription:
     ``tool_offset`` is the grasp centre between the finger pads in the last link's frame;
     ``hand_camera_offset`` is the hand camera's position there (it looks along the link's +x,
     image up = link +z). ``base_camera_offset``/``base_camera_pitch`` place the base camera in
-    the base frame (looking forward, pitched up by the given angle).
+    the base frame (looking forward, pitched up by the given angle). ``hand_mass`` (kg) is
+    what hangs below the wrist force-torque sensor with nothing held (its tare).
     """
 
     arm: tuple[ArmJoint, ...]
@@ -130,6 +145,7 @@ class RobotDescription:
     base_half_extents: tuple[float, float]
     max_base_speed: float
     max_base_yaw_rate: float
+    hand_mass: float = 0.0
 
 
 @runtime_checkable
@@ -164,6 +180,10 @@ class Robot(Protocol):
     def arm_state(self) -> JointState: ...
 
     def hand_state(self) -> HandState: ...
+
+    def wrist_wrench(self) -> Wrench:
+        """The wrist force-torque sensor's latest reading (see :class:`Wrench`)."""
+        ...
 
     def set_base_twist(self, vx: float, vy: float, wz: float) -> None:
         """Command the base velocity in its own frame (m/s, m/s, rad/s); clipped to the limits."""

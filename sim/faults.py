@@ -59,14 +59,16 @@ class OdometryBias:
 @dataclass(frozen=True, slots=True)
 class SensorNoise:
     """Standard deviations: ``encoder`` relative to each wheel speed, ``range`` in metres,
-    ``joint`` in joint units, ``pixel`` in 0–255 grey levels; ``range_dropout`` is the
-    probability that a ray returns nothing."""
+    ``joint`` in joint units, ``pixel`` in 0–255 grey levels, ``wrench`` in N (and N·m/10 on
+    the torques) on the wrist force-torque sensor; ``range_dropout`` is the probability that
+    a ray returns nothing."""
 
     encoder: float = 0.0
     range: float = 0.0
     range_dropout: float = 0.0
     joint: float = 0.0
     pixel: float = 0.0
+    wrench: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -129,7 +131,7 @@ class FaultPlan:
 
     slip: WheelSlip = WheelSlip(ratio=0.01)
     bias: OdometryBias = OdometryBias()
-    noise: SensorNoise = SensorNoise(encoder=0.005, range=0.003, joint=0.0005)
+    noise: SensorNoise = SensorNoise(encoder=0.005, range=0.003, joint=0.0005, wrench=0.15)
     cameras: tuple[CameraFault, ...] = ()
     obstacles: tuple[ObstacleAppears, ...] = ()
     target: TargetFault | None = None
@@ -151,9 +153,11 @@ class Streams:
     joint: np.random.Generator
     camera: np.random.Generator
     events: np.random.Generator
+    wrench: np.random.Generator
 
 
 def streams(seed: int) -> Streams:
-    """The random streams of a run with ``seed``; the same seed gives the same streams."""
-    children = np.random.SeedSequence(seed).spawn(6)
+    """The random streams of a run with ``seed``; the same seed gives the same streams (and
+    a stream added later leaves the earlier ones as they were: ``spawn`` is indexed)."""
+    children = np.random.SeedSequence(seed).spawn(7)
     return Streams(*(np.random.default_rng(c) for c in children))

@@ -27,6 +27,7 @@ from primitives.robot import (
     JointState,
     RangeScan,
     RobotDescription,
+    Wrench,
 )
 from primitives.world_map import Pose2D
 from sim.faults import FaultPlan, Occlusion, Streams, streams
@@ -102,6 +103,7 @@ class MujocoRobot:
         self._ray_dist = np.zeros(SCAN_RAYS)
         self._touch_adr = np.array([[m.sensor(f"{f}_touch").adr[0],
                                      m.sensor(f"{f}_prox_touch").adr[0]] for f, _, _ in FINGERS])
+        self._ft_adr = (int(m.sensor("wrist_force").adr[0]), int(m.sensor("wrist_torque").adr[0]))
         self._angles = scan_angles()
         self.data.ctrl[self._arm_act] = self.data.qpos[self._arm_q]
         self.data.ctrl[self._hand_act] = self.data.qpos[self._hand_q]
@@ -198,6 +200,21 @@ class MujocoRobot:
         forces = tuple(float(f) for f in d.sensordata[self._touch_adr].sum(axis=1))
         return HandState(tuple(map(float, q)), tuple(map(float, d.actuator_force[self._hand_act])),
                          forces, tuple(f > CONTACT_FORCE_THRESHOLD for f in forces))
+
+    def wrist_wrench(self) -> Wrench:
+        """MuJoCo's force and torque sensors at the wrist site, with the child (the hand) as
+        the one pushing: the sign flipped so that a weight hanging from the hand pulls along
+        gravity."""
+        d = self.data
+        fa, ta = self._ft_adr
+        f = -np.array(d.sensordata[fa:fa + 3], dtype=float)
+        t = -np.array(d.sensordata[ta:ta + 3], dtype=float)
+        sigma = self.faults.noise.wrench
+        if sigma > 0.0:
+            f = f + self._rng.wrench.normal(0.0, sigma, 3)
+            t = t + self._rng.wrench.normal(0.0, sigma / 10.0, 3)
+        return Wrench(self.time, (float(f[0]), float(f[1]), float(f[2])),
+                      (float(t[0]), float(t[1]), float(t[2])))
 
     def set_base_twist(self, vx: float, vy: float, wz: float) -> None:
         vals = (float(vx), float(vy), float(wz))

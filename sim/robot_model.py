@@ -8,7 +8,8 @@
   heights from 0.35 m to 1.45 m.
 - **Hand**: three two-joint fingers (a thumb facing two fingers) with box pads, ``condim=4``
   and high friction, each pad with a touch sensor; grasping is by contact and friction only.
-- **Sensors**: a hand-eye camera in the palm, a base camera pitched up toward the wall
+- **Sensors**: a wrist force-torque sensor between the wrist and the palm, a hand-eye camera
+  in the palm, a base camera pitched up toward the wall
   landmarks, and a planar range scanner: ``SCAN_RAYS`` rays cast with ``mj_multiRay`` (the
   ray caster behind MuJoCo's rangefinder) from the ``scanner`` site when a scan is read, so it
   costs nothing between reads. The rays ignore the base's own body, so the scan covers 360°,
@@ -43,6 +44,7 @@ __all__ = [
     "SCAN_HEIGHT",
     "SCAN_MAX_RANGE",
     "SCAN_RAYS",
+    "WRIST_FT_SITE",
     "add_robot",
     "scan_angles",
 ]
@@ -62,6 +64,7 @@ MAX_SPEED = 0.6
 MAX_YAW_RATE = 1.2
 
 SCAN_RAYS = 120
+WRIST_FT_SITE = "wrist_ft"
 SCAN_HEIGHT = 0.20
 SCAN_MAX_RANGE = 8.0
 
@@ -110,6 +113,8 @@ HAND_OPEN = (-0.25, 0.0) * 3
 HAND_CLOSED = (0.36, 0.22) * 3  # on a 3 cm book: a firm squeeze below the torque limit
 FINGER_KP = (16.0, 12.0)  # finger position servo gains, proximal and distal (N·m/rad)
 FINGER_TORQUE = 3.0  # finger actuator torque limit (N·m)
+PROX_MASS, DIST_MASS, PAD_MASS = 0.03, 0.02, 0.005
+HAND_MASS = _ARM[-1].mass + len(FINGERS) * (PROX_MASS + DIST_MASS + PAD_MASS)
 TOOL_OFFSET = (PALM_DEPTH + PROX_LEN + DIST_LEN / 2.0 + 0.005, 0.0, 0.0)
 HAND_CAMERA = (PALM_DEPTH + 0.002, 0.0, 0.0)
 BASE_CAMERA = (BASE_HALF[0], 0.0, 0.34)
@@ -131,6 +136,7 @@ DESCRIPTION = RobotDescription(
     base_half_extents=BASE_HALF,
     max_base_speed=MAX_SPEED,
     max_base_yaw_rate=MAX_YAW_RATE,
+    hand_mass=HAND_MASS,
 )
 
 
@@ -207,6 +213,13 @@ def _add_arm(spec: mujoco.MjSpec, base: mujoco.MjsBody) -> mujoco.MjsBody:
             g = body.add_geom(name="carriage", type=G.mjGEOM_BOX, size=[0.05, 0.07, 0.06],
                               pos=[0, 0, 0.10], mass=d.mass, rgba=colour)
         elif j.name == "wrist_roll":
+            # The wrist force-torque sensor: what the hand (palm, fingers, anything they
+            # hold) loads the wrist with, in this link's frame (docs/simulation.md).
+            body.add_site(name=WRIST_FT_SITE, pos=[0, 0, 0], size=[0.01, 0, 0], group=4)
+            spec.add_sensor(name="wrist_force", type=mujoco.mjtSensor.mjSENS_FORCE,
+                            objtype=mujoco.mjtObj.mjOBJ_SITE, objname=WRIST_FT_SITE)
+            spec.add_sensor(name="wrist_torque", type=mujoco.mjtSensor.mjSENS_TORQUE,
+                            objtype=mujoco.mjtObj.mjOBJ_SITE, objname=WRIST_FT_SITE)
             g = body.add_geom(name="palm", type=G.mjGEOM_BOX, size=[PALM_DEPTH / 2, 0.058, 0.03],
                               pos=[PALM_DEPTH / 2, 0, 0], mass=d.mass, rgba=[0.2, 0.2, 0.22, 1])
         else:
@@ -236,7 +249,7 @@ def _add_hand(spec: mujoco.MjSpec, hand: mujoco.MjsBody) -> None:
                        range=[HAND_LOWER[0], HAND_UPPER[0]], damping=0.05, armature=0.002,
                        limited=mujoco.mjtLimited.mjLIMITED_TRUE)
         g = prox.add_geom(name=f"{name}_prox_link", type=G.mjGEOM_CAPSULE, size=[0.008, 0, 0],
-                          fromto=[0, 0, 0, PROX_LEN, 0, 0], mass=0.03, rgba=[0.3, 0.3, 0.33, 1],
+                          fromto=[0, 0, 0, PROX_LEN, 0, 0], mass=PROX_MASS, rgba=[0.3, 0.3, 0.33, 1],
                           **_SMOOTH)
         _contact(g, CONTACT_ARM)
         prox.add_site(name=f"{name}_prox_site", type=G.mjGEOM_BOX, size=[PROX_LEN / 2, 0.011, 0.011],
@@ -248,12 +261,12 @@ def _add_hand(spec: mujoco.MjSpec, hand: mujoco.MjsBody) -> None:
                        range=[HAND_LOWER[1], HAND_UPPER[1]], damping=0.05, armature=0.002,
                        limited=mujoco.mjtLimited.mjLIMITED_TRUE)
         g = dist.add_geom(name=f"{name}_dist_link", type=G.mjGEOM_CAPSULE, size=[0.007, 0, 0],
-                          fromto=[0, 0, 0, DIST_LEN, 0, 0], mass=0.02, rgba=[0.3, 0.3, 0.33, 1],
+                          fromto=[0, 0, 0, DIST_LEN, 0, 0], mass=DIST_MASS, rgba=[0.3, 0.3, 0.33, 1],
                           **_SMOOTH)
         _contact(g, CONTACT_ARM)
         pad_y = inward * 0.006
         pad = dist.add_geom(name=f"{name}_pad", type=G.mjGEOM_BOX, size=[0.016, 0.004, 0.009],
-                            pos=[DIST_LEN / 2 + 0.004, pad_y, 0], mass=0.005, condim=4,
+                            pos=[DIST_LEN / 2 + 0.004, pad_y, 0], mass=PAD_MASS, condim=4,
                             friction=[1.5, 0.02, 0.001], solref=[0.01, 1.0],
                             solimp=[0.95, 0.99, 0.001, 0.5, 2.0], priority=1,
                             rgba=[0.1, 0.5, 0.8, 1])

@@ -16,6 +16,7 @@ from primitives.robot import (
     JointState,
     RangeScan,
     RobotDescription,
+    Wrench,
 )
 from primitives.world_map import Pose2D
 from sim.mujoco_robot import MujocoRobot
@@ -57,6 +58,9 @@ class RobotProxy:
 
     def hand_state(self) -> HandState:
         return self.robot.hand_state()
+
+    def wrist_wrench(self) -> Wrench:
+        return self.robot.wrist_wrench()
 
     def set_base_twist(self, vx: float, vy: float, wz: float) -> None:
         self.robot.set_base_twist(vx, vy, wz)

@@ -31,6 +31,7 @@ from primitives.manipulation.arm_kinematics import (
     solve_ik,
     tool_pose,
 )
+from primitives.manipulation.landing import LandingConfig, LandingDetector
 from primitives.manipulation.motions import (
     Frame,
     Hand,
@@ -133,7 +134,7 @@ class _Live:
     close_stopped: list[bool] = field(default_factory=list)
     squeezing: bool = False
     guarded: bool = False
-    load0: float = 0.0
+    landing: LandingDetector | None = None  # a guarded lowering's touch-down sensing
     landed: bool = False
     touches: int = 0
     held: int = 0  # ticks the arm waited (guarded insertion) without advancing its path
@@ -163,14 +164,17 @@ class MotionPlayer:
         hold_base: servo the base, on odometry, to where it stood when each step began (or
             where a base distance brought it) while the arm moves, instead of leaving it free:
             an arm pushing on the shelf then cannot shove it (the reversal sets this).
+        landing: when a guarded lowering has landed: the wrist force-torque sensor must feel
+            the surface take the held weight (:mod:`~primitives.manipulation.landing`).
     """
 
     def __init__(self, robot: Robot, *, book: BookEstimate | None = None,
                  surface_height: float | None = None, dt: float = 0.02,
                  geometry: HandGeometry = HandGeometry(), squeeze: SqueezePlan = SqueezePlan(),
                  integral_gain: float = 4.0, integral_limit: float = 0.06,
-                 hold_base: bool = False) -> None:
+                 hold_base: bool = False, landing: LandingConfig = LandingConfig()) -> None:
         self.robot = robot
+        self.landing = landing
         self.hold_base = hold_base
         self.book = book
         self.surface_height = surface_height
@@ -402,7 +406,7 @@ class MotionPlayer:
                 live.close_stopped = [False] * (len(self._hand_target) // 2)
             if kf.guarded:
                 live.guarded = True
-                live.load0 = self.robot.arm_state().efforts[0]
+                live.landing = LandingDetector(self.robot, self.landing)
         odo = self.robot.odometry()
         if self.hold_base and self._hold is None:
             self._hold = (odo.x, odo.y, odo.yaw)
@@ -434,10 +438,11 @@ class MotionPlayer:
             self._hold_base(live.hold)
         if live.close_targets:
             self._close_tick(live)
-        if live.guarded and live.ticks > 3:
-            load = robot.arm_state().efforts[0]
-            if live.load0 > 1.0 and load < 0.4 * live.load0:
-                live.landed = True
+        if live.landing is not None and not live.landed and live.landing.update():
+            # The surface bears the book: the arm stops where it is (the rest of the path is
+            # not played, so the way back starts here).
+            live.landed = True
+            del live.arm_path[min(live.progress, len(live.arm_path) - 1) + 1:]
 
     def _guard_insertion(self, live: _Live) -> None:
         """Slide the fingers in beside the book without pushing anything. A finger pushed

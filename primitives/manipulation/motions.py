@@ -40,6 +40,7 @@ __all__ = [
     "Hand",
     "HandGeometry",
     "Keyframe",
+    "LAND_BAND",
     "PICK_OUT_MOTION",
     "PULL_RETURN",
     "RELEASE_MOTION",
@@ -177,6 +178,10 @@ PICK_OUT_MOTION: tuple[Keyframe, ...] = (
     Keyframe("return", 1.6, base_back=-PULL_RETURN, expect=Expect.HELD),
 )
 
+#: How far below the taught surface height RELEASE's guarded lowering goes looking for the
+#: surface (m): a desk lower than that is not found, and RELEASE fails with the book in hand.
+LAND_BAND = 0.015
+
 #: RELEASE(TARGET), taught at the goal desk from the carry posture: roll and swing the book
 #: upright ahead of the hand, reach over the desk, lower it until the desk takes its weight,
 #: open, back the hand out and up, and fold the arm.
@@ -185,7 +190,7 @@ RELEASE_MOTION: tuple[Keyframe, ...] = (
              expect=Expect.HELD),
     Keyframe("tip_up", 1.6, frame=Frame.PLACE, tool=(0.58, 0.0, 0.12), expect=Expect.HELD),
     Keyframe("reach", 1.4, frame=Frame.PLACE, tool=(0.70, 0.0, 0.04), expect=Expect.HELD),
-    Keyframe("lower", 2.5, frame=Frame.PLACE, tool=(0.70, 0.0, -0.012), guarded=True),
+    Keyframe("lower", 3.0, frame=Frame.PLACE, tool=(0.70, 0.0, -LAND_BAND), guarded=True),
     Keyframe("open", 0.6, hand=Hand.OPEN),
     Keyframe("back_out", 1.2, frame=Frame.DELTA, tool=(-0.16, 0.0, 0.0)),
     Keyframe("up", 0.8, frame=Frame.DELTA, tool=(0.0, 0.0, 0.10), expect=Expect.CLEAR),

@@ -22,7 +22,7 @@ from primitives.base import ActionPrimitive, Call, Status
 from primitives.manipulation.grasp_monitor import GraspMonitor
 from primitives.manipulation.keyframe_tick import tick_motion
 from primitives.manipulation.motion_player import BookEstimate, MotionPlayer, TickResult
-from primitives.manipulation.motions import RELEASE_MOTION, Expect, Keyframe
+from primitives.manipulation.motions import LAND_BAND, RELEASE_MOTION, Expect, Keyframe
 from primitives.robot import Robot
 from spec.expr import Value
 
@@ -104,7 +104,9 @@ class Release(ActionPrimitive):
         self.keyframes_done.append(kf.name)
         if kf.guarded:
             if not seg.landed:
-                self._message = f"{kf.name}: the desk never took the book's weight"
+                self._message = (f"{kf.name}: the desk never took the book's weight "
+                                 f"(no surface within {LAND_BAND * 100:.1f} cm below the "
+                                 f"taught height)")
                 return Status.FAIL
             self.grasp_monitor.disengage()
             self.placed = True
