@@ -5,7 +5,7 @@ plus the forced primitive failures of :mod:`sim.injection`. The file is YAML::
 
     kind: sim-faults
     slip: {ratio: 0.05, spread: 0.5, jitter: 0}      # WheelSlip (default: 1 %, the nominal base)
-    noise: {encoder: 0.005, range: 0.003, joint: 0.0005, pixel: 0, range_dropout: 0}
+    noise: {encoder: 0.005, range: 0.003, joint: 0.0005, pixel: 0, range_dropout: 0, wrench: 0.15}
     obstacles:                                        # ObstacleAppears: a hidden obstacle comes in
       - {name: cart, at: 5.0, x: 2.4, y: 2.6, yaw: 0}
     target: {kind: moved, at: 0, swap_with: c03}     # TargetFault: absent | moved
@@ -96,7 +96,7 @@ def _build(node: YNode, source: str) -> SimFaults:
         # caps: noise far past any sensor's range only overflows the simulation
         noise = SensorNoise(n.num("encoder", 0.0, 0.0, 1.0), n.num("range", 0.0, 0.0, 10.0),
                             n.num("range_dropout", 0.0, 0.0, 1.0), n.num("joint", 0.0, 0.0, 1.0),
-                            n.num("pixel", 0.0, 0.0, 255.0))
+                            n.num("pixel", 0.0, 0.0, 255.0), n.num("wrench", 0.0, 0.0, 100.0))
         n.finish()
     where: list[tuple[str, Location]] = []
     obstacles = []
