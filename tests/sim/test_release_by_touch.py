@@ -15,6 +15,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from aprim.sim_run import run_in_sim
+from planner.executor import RunStatus
 from primitives.base import Call
 from primitives.manipulation.landing import GRAVITY, LandingConfig, vertical_load
 from primitives.manipulation.motion_player import BookEstimate
@@ -26,6 +28,8 @@ from sim.ground_truth import ground_truth
 from sim.mujoco_robot import MujocoRobot
 from sim.robot_proxy import RobotProxy
 from sim.world import World, desk_stand
+from spec.bundled import resolve_mission_path
+from spec.loader import load_mission
 from tests.sim.grasp_setup import at_pregrasp, drive_to
 
 RELEASE_HEIGHT = 0.005  # m: the issue's bar, book bottom above the surface when the hand opens
@@ -137,3 +141,19 @@ def test_the_wrist_sensor_weighs_the_empty_hand(ideal_robot: MujocoRobot) -> Non
     load = vertical_load(r)
     want = r.description.hand_mass * GRAVITY
     assert abs(load - want) < 0.05 * want, (load, want)
+
+
+@pytest.mark.slow
+def test_the_mission_with_a_desk_4_cm_lower_gives_up_with_the_book_in_hand(
+        office: World) -> None:
+    """The whole book mission: RELEASE fails (restored), the table's Fail row takes the robot
+    back to the start and gives up; the book was never let go, and the run is a path of the
+    proved model."""
+    mission = load_mission(resolve_mission_path("book_fetch"))
+    run = run_in_sim(mission, _lowered(office, 0.04), seed=0, record_every=None)
+    assert run.result.status is RunStatus.GIVEUP, run.result.reason
+    assert run.conformance.ok, run.conformance.summary()
+    assert not run.delivered
+    releases = [m for m in run.measures if m.primitive == "RELEASE"]
+    assert len(releases) == 1 and releases[0].outcome == "fail", releases
+    assert releases[0].restored is True and "never took" in releases[0].message
