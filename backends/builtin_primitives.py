@@ -17,7 +17,10 @@ name               what it runs
                    reports ``located``
 ``shelf_approach`` visual servo of the hand to the spine SEARCH located
 ``pick_out``       finger playback on the book ahead of the hand
-``release``        the taught motion that sets down what ``pick_out`` holds
+``release``        the taught motion that sets down what ``pick_out`` holds (by touch: no
+                   surface within the band below the taught height is a Fail)
+``let_go``         the same motion opening the hand at the bottom of the lowering whether or
+                   not a surface bears the book: the put-down a safe give-up routes to
 ``dock``           DOCK(param): onto the world's dock ``param`` (lower-cased), on odometry fixed
                    by the dock's wall marker in the base camera; reports the alignment
 
@@ -84,7 +87,7 @@ class Kit:
         self._approaches: dict[tuple[str, str], Approach] = {}
         self._entries: dict[str, CatalogueEntry] = {}
         self._picks: dict[str, PickOut] = {}
-        self._releases: dict[int, Release] = {}
+        self._releases: dict[tuple[int, bool], Release] = {}
 
     @cached_property
     def dock(self) -> Dock:
@@ -150,13 +153,18 @@ class Kit:
             p = self._picks[entry.id] = PickOut(self.robot, ahead)
         return p
 
-    def release_for(self, call: Call) -> Release:
+    def release_for(self, call: Call, *, require_landing: bool = True) -> Release:
         pick = self.pick_for(call)
-        r = self._releases.get(id(pick))
+        key = (id(pick), require_landing)
+        r = self._releases.get(key)
         if r is None:
-            r = self._releases[id(pick)] = Release(self.robot, lambda: pick.held,
-                                                   monitor=pick.grasp_monitor)
+            r = self._releases[key] = Release(self.robot, lambda: pick.held,
+                                              monitor=pick.grasp_monitor,
+                                              require_landing=require_landing)
         return r
+
+    def let_go_for(self, call: Call) -> Release:
+        return self.release_for(call, require_landing=False)
 
 
 @dataclass(frozen=True, slots=True)
@@ -193,6 +201,7 @@ BUILTINS: Mapping[str, Builtin] = {
     "shelf_approach": Builtin(lambda k: k.approach_for),
     "pick_out": Builtin(lambda k: k.pick_for),
     "release": Builtin(lambda k: k.release_for),
+    "let_go": Builtin(lambda k: k.let_go_for),
     "dock": Builtin(lambda k: lambda c: k.dock),
     "pass_door": Builtin(lambda k: lambda c: k.pass_door),
 }

@@ -44,6 +44,11 @@ class Release(ActionPrimitive):
             before putting it down (a fresh one is engaged if not given).
         desk_height: the height of the surface (m) the motion was taught for.
         motion, dt, max_seconds: the keyframes, control period and time limit.
+        require_landing: True (RELEASE): the hand opens only once a surface bears the book,
+            and no surface within the band is a Fail. False (the ``let_go`` put-down a safe
+            give-up routes to): the hand opens at the bottom of the lowering whether or not a
+            surface took the weight, so the book is out of the hand wherever the robot stands
+            (it may drop as far as the floor).
     """
 
     def __init__(self, robot: Robot,
@@ -51,8 +56,9 @@ class Release(ActionPrimitive):
                  monitor: GraspMonitor | None = None,
                  desk_height: float = DEFAULT_DESK_HEIGHT,
                  motion: Sequence[Keyframe] = RELEASE_MOTION, dt: float = 0.02,
-                 max_seconds: float = 60.0) -> None:
+                 max_seconds: float = 60.0, require_landing: bool = True) -> None:
         self.robot = robot
+        self.require_landing = require_landing
         self._source = book
         self.grasp_monitor = monitor if monitor is not None else GraspMonitor(robot)
         self.desk_height = desk_height
@@ -103,7 +109,7 @@ class Release(ActionPrimitive):
         kf = seg.keyframe
         self.keyframes_done.append(kf.name)
         if kf.guarded:
-            if not seg.landed:
+            if not seg.landed and self.require_landing:
                 self._message = (f"{kf.name}: the desk never took the book's weight "
                                  f"(no surface within {LAND_BAND * 100:.1f} cm below the "
                                  f"taught height)")
@@ -125,7 +131,8 @@ class Release(ActionPrimitive):
             if max(abs(a - b) for a, b in zip(q, stowed)) > STOW_TOLERANCE:
                 self._message = "the arm did not reach its stowed posture"
                 return Status.FAIL
-            self._message = "book put down on the desk, hand clear"
+            self._message = ("book put down on the desk, hand clear" if self.require_landing
+                             else "book let go of, hand clear")
             return Status.SUCCESS
         return Status.RUNNING
 

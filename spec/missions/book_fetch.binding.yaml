@@ -8,7 +8,7 @@ primitives:
   SEARCH: shelf_search
   APPROACH: shelf_approach
   PICK_OUT: pick_out
-  RELEASE: release   # RELEASE(TARGET) at the desk and RELEASE(HERE), row 11's put-down
+  RELEASE: {TARGET: release, HERE: let_go}   # row 11 puts the book down wherever it is
 variables:
   # a shelf counts along its whole frontage: APPROACH slides the base along the shelf
   at: {robot_place: {places: {start: start, shelf: shelves, goal: desk}, frontage: true}}

@@ -7,8 +7,8 @@
 # * `giveup: not holding` says what every give-up the table routes to must leave;
 # * row 6 RELEASE retries twice (it used to go straight to row 9 on its first Fail);
 # * rows 5 and 6 go, once their budgets are spent, to the new row 11, a RELEASE(HERE) that puts
-#   the book down where the robot stands (its own param, so that a binding can give it its
-#   own implementation: one that opens the hand whether or not a surface bears the book).
+#   the book down where the robot stands: it lowers the book and opens the hand whether or not
+#   a surface bears it (the binding's `let_go`; RELEASE(TARGET) opens only on a felt desk).
 #   It is modelled as unable to Fail (`fail_if: false`): its only way to go wrong is a Give
 #   up, an emergency stop;
 # * row 9 MOVE_TO(START) now requires an empty hand (`pre: not holding`), so no edge can carry

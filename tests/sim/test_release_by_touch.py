@@ -144,16 +144,20 @@ def test_the_wrist_sensor_weighs_the_empty_hand(ideal_robot: MujocoRobot) -> Non
 
 
 @pytest.mark.slow
-def test_the_mission_with_a_desk_4_cm_lower_gives_up_with_the_book_in_hand(
+def test_the_mission_with_a_desk_4_cm_lower_puts_the_book_down_and_gives_up(
         office: World) -> None:
-    """The whole book mission: RELEASE fails (restored), the table's Fail row takes the robot
-    back to the start and gives up; the book was never let go, and the run is a path of the
-    proved model."""
+    """The whole book mission: RELEASE(TARGET) never feels the desk and fails (restored, the book
+    still held) until its budget is spent; the table's safe give-up then puts the book down
+    where the robot stands (row 11, RELEASE(HERE), the binding's ``let_go``) and gives up with
+    the hand empty; the run is a path of the proved model (conformance reads ``holding`` from
+    the world after every step)."""
     mission = load_mission(resolve_mission_path("book_fetch"))
     run = run_in_sim(mission, _lowered(office, 0.04), seed=0, record_every=None)
     assert run.result.status is RunStatus.GIVEUP, run.result.reason
     assert run.conformance.ok, run.conformance.summary()
-    assert not run.delivered
     releases = [m for m in run.measures if m.primitive == "RELEASE"]
-    assert len(releases) == 1 and releases[0].outcome == "fail", releases
-    assert releases[0].restored is True and "never took" in releases[0].message
+    at_desk = [m for m in releases if m.param == "TARGET"]
+    assert len(at_desk) == 3 and all(m.outcome == "fail" for m in at_desk), releases
+    assert all(m.restored is True and "never took" in m.message for m in at_desk)
+    (let_go,) = [m for m in releases if m.param == "HERE"]
+    assert let_go.outcome == "ok", let_go  # and conformance read `not holding` from the world
