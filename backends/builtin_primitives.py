@@ -21,6 +21,10 @@ name               what it runs
                    surface within the band below the taught height is a Fail)
 ``let_go``         the same motion opening the hand at the bottom of the lowering whether or
                    not a surface bears the book: the put-down a safe give-up routes to
+``pick_up``        PICK_UP(param): square up to the book the world has on the desk, take it as
+                   PICK_OUT does (reach, grasp, carry posture)
+``place``          PLACE(param): square up to the book's slot on its shelf (the world file's
+                   row: the map), push the held book in, let go once the board bears it
 ``dock``           DOCK(param): onto the world's dock ``param`` (lower-cased), on odometry fixed
                    by the dock's wall marker in the base camera; reports the alignment
 
@@ -34,13 +38,17 @@ its parameter (``MOVE_TO(DOCK_FRONT)``, ``MOVE_TO(DOOR_1_FRONT)``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 
 from primitives.base import ActionPrimitive, Call
+from primitives.manipulation.base_square import SpineInWorld
 from primitives.manipulation.motion_player import BookEstimate
 from primitives.manipulation.pick_out import PickOut, estimate_ahead
+from primitives.manipulation.pick_up import PickUp
+from primitives.manipulation.place import PlaceInGap
 from primitives.manipulation.release import Release
 from primitives.navigation.dock import Dock, DockTarget
 from primitives.navigation.map_geometry import MapGeometry
@@ -54,7 +62,7 @@ from primitives.perception.search import Search, SearchConfig
 from primitives.robot import Robot
 from primitives.world_map import Pose2D, Shelf, WorldMap
 from sim.known_map import CatalogueEntry, catalogue_entry
-from sim.world import World, dock_pose
+from sim.world import BookPlacement, World, desk_book_placements, dock_pose, home_slot
 from spec.expr import Value
 
 __all__ = ["BUILTINS", "Builtin", "Kit", "NamedTargets"]
@@ -88,6 +96,8 @@ class Kit:
         self._entries: dict[str, CatalogueEntry] = {}
         self._picks: dict[str, PickOut] = {}
         self._releases: dict[tuple[int, bool], Release] = {}
+        self._pick_ups: dict[str, PickUp] = {}
+        self._places: dict[str, PlaceInGap] = {}
 
     @cached_property
     def dock(self) -> Dock:
@@ -167,6 +177,41 @@ class Kit:
         return self.release_for(call, require_landing=False)
 
 
+    def pick_up_for(self, call: Call) -> PickUp:
+        """PICK_UP of the call's book where the world file has it on the desk (none there:
+        PICK_UP fails, saying so)."""
+        book = self.book_for(call)
+        p = self._pick_ups.get(book)
+        if p is None:
+            on_desk = [q for q in desk_book_placements(self._world) if q.book.id == book]
+            p = self._pick_ups[book] = PickUp(self.robot,
+                                              _spine(on_desk[0], self._world) if on_desk else None)
+        return p
+
+    def place_for(self, call: Call) -> PlaceInGap:
+        """PLACE of the call's book into its slot (the world file's row), holding it with the
+        grasp monitor of whatever took it (PICK_UP or PICK_OUT)."""
+        book = self.book_for(call)
+        p = self._places.get(book)
+        if p is None:
+            taker: PickOut | None = self._pick_ups.get(book) or self._picks.get(book)
+            try:
+                gap: SpineInWorld | None = _spine(home_slot(self._world, book), self._world)
+            except KeyError:
+                gap = None
+            p = self._places[book] = PlaceInGap(
+                self.robot, gap, monitor=taker.grasp_monitor if taker is not None else None)
+        return p
+
+
+def _spine(p: BookPlacement, world: World) -> SpineInWorld:
+    """The spine of a book placed at ``p`` (the centre of its outward face)."""
+    b = p.book
+    c, s = math.cos(p.yaw), math.sin(p.yaw)
+    return SpineInWorld((p.x + c * b.depth / 2, p.y + s * b.depth / 2, p.z), p.yaw,
+                        b.thickness, b.height, world.book_gap)
+
+
 @dataclass(frozen=True, slots=True)
 class NamedTargets(MoveTargets):
     """MOVE_TO's targets, plus the world's named places and docks: ``MOVE_TO(DOCK_FRONT)``
@@ -204,4 +249,6 @@ BUILTINS: Mapping[str, Builtin] = {
     "let_go": Builtin(lambda k: k.let_go_for),
     "dock": Builtin(lambda k: lambda c: k.dock),
     "pass_door": Builtin(lambda k: lambda c: k.pass_door),
+    "pick_up": Builtin(lambda k: k.pick_up_for),
+    "place": Builtin(lambda k: k.place_for),
 }

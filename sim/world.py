@@ -14,7 +14,7 @@ from local -y to +y).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Literal
 
@@ -36,9 +36,12 @@ __all__ = [
     "ShelfSpec",
     "Wall",
     "World",
+    "DESK_BOOK_INSET",
     "book_placements",
+    "desk_book_placements",
     "desk_stand",
     "dock_pose",
+    "home_slot",
     "landmark_pose",
     "shelf_inner_width",
     "shelf_stand",
@@ -217,6 +220,9 @@ class World:
     places: tuple[tuple[str, Pose2D], ...] = ()   # named poses (issue 13), for bindings
     docks: tuple[DockSpec, ...] = ()               # charging docks (issue 13)
     hinged_doors: tuple[HingedDoorSpec, ...] = ()  # doors on a hinge with a spring (issue 13)
+    #: books that start standing on the desk instead of in their slot, whose slot stays an
+    #: empty gap: where a returned book goes (issue 13's book_return)
+    desk_books: tuple[str, ...] = ()
 
     def book(self, book_id: str) -> BookSpec:
         """The catalogue entry of ``book_id``; KeyError if there is none."""
@@ -263,10 +269,34 @@ def shelf_inner_width(shelf: ShelfSpec) -> float:
     return shelf.width - 2.0 * SIDE_THICKNESS
 
 
+#: A book on the desk stands with its spine this far in from the desk's front edge (m).
+DESK_BOOK_INSET = 0.05
+
+
+def desk_book_placements(world: World) -> tuple[BookPlacement, ...]:
+    """The world's ``desk_books``: upright on the desk, spines toward its front
+    :data:`DESK_BOOK_INSET` in, side by side ``book_gap`` apart, centred on the desk (shelf
+    ``""``, board and slot -1)."""
+    books = [world.book(b) for b in world.desk_books]
+    total = sum(b.thickness for b in books) + world.book_gap * max(0, len(books) - 1)
+    d = world.desk
+    ly = -total / 2.0
+    out: list[BookPlacement] = []
+    for b in books:
+        cx = d.depth / 2.0 - DESK_BOOK_INSET - b.depth / 2.0
+        wx, wy = to_world(d.x, d.y, d.yaw, cx, ly + b.thickness / 2.0)
+        out.append(BookPlacement(b, "", -1, -1, wx, wy, d.height + b.height / 2.0, d.yaw))
+        ly += b.thickness + world.book_gap
+    return tuple(out)
+
+
 def book_placements(world: World) -> tuple[BookPlacement, ...]:
-    """Every shelved book's starting pose: spines flush with the shelf front, ``book_gap`` apart,
-    the row centred on the board, then moved by the world's :class:`BookOffset` if it has one."""
+    """Every book's starting pose: on a shelf, spines flush with the shelf front, ``book_gap``
+    apart, the row centred on the board, then moved by the world's :class:`BookOffset` if it
+    has one; a desk book's slot is left empty and the book stands on the desk
+    (:func:`desk_book_placements`)."""
     offsets = {o.book: o for o in world.offsets}
+    on_desk = set(world.desk_books)
     out: list[BookPlacement] = []
     for shelf in world.shelves:
         for board, row in enumerate(shelf.rows):
@@ -282,10 +312,21 @@ def book_placements(world: World) -> tuple[BookPlacement, ...]:
                     cx, cy, dyaw = cx - off.along, cy + off.across, off.yaw
                 wx, wy = to_world(shelf.x, shelf.y, shelf.yaw, cx, cy)
                 z = shelf.boards[board] + b.height / 2.0
-                out.append(BookPlacement(b, shelf.name, board, slot, wx, wy, z,
-                                         shelf.yaw + dyaw))
+                if b.id not in on_desk:
+                    out.append(BookPlacement(b, shelf.name, board, slot, wx, wy, z,
+                                             shelf.yaw + dyaw))
                 ly += b.thickness + world.book_gap
-    return tuple(out)
+    return tuple(out) + desk_book_placements(world)
+
+
+def home_slot(world: World, book_id: str) -> BookPlacement:
+    """Where ``book_id`` stands on its shelf in the world file (for a desk book: the gap it
+    goes back to). KeyError if no shelf row lists it."""
+    plain = replace(world, desk_books=(), offsets=())
+    for p in book_placements(plain):
+        if p.book.id == book_id:
+            return p
+    raise KeyError(book_id)
 
 
 def shelf_stand(shelf: ShelfSpec) -> Pose2D:

@@ -288,13 +288,35 @@ def _build(node: YNode, source: Path) -> World:
     places = _places(top, room, desk.name, tuple(s.name for s in shelves))
     docks = _docks(top, {lm.name for lm in landmarks}, {n for n, _ in places})
     hinged = _hinged_doors(top, room, {n for n, _ in places} | {d.name for d in docks})
+    desk_books = _desk_books(top, placed)
     top.finish()
 
     world = World(name, source, room, doors, start, desk, tuple(shelves), tuple(catalogue),
                   target, tuple(landmarks), obstacles, book_gap, seed, places=places,
-                  docks=docks, hinged_doors=hinged)
+                  docks=docks, hinged_doors=hinged, desk_books=desk_books)
     _check_layout(world, top)
     return world
+
+
+def _desk_books(top: Fields, placed: set[str]) -> tuple[str, ...]:
+    """``desk_books: [ID, ...]``: books listed in a shelf row (their home slot, left empty)
+    that start standing on the desk."""
+    node = top.raw("desk_books")
+    if node is None:
+        return ()
+    if not isinstance(node, YSeq):
+        raise SpecError(node.loc, "desk_books", "expected a list of book ids")
+    out: list[str] = []
+    for k, item in enumerate(node.items):
+        book = scalar_str(item, f"desk_books[{k}]")
+        if book not in placed:
+            raise SpecError(item.loc, f"desk_books[{k}]",
+                            f"book {book!r} is in no shelf row (a desk book's slot is where "
+                            f"it goes back to)")
+        if book in out:
+            raise SpecError(item.loc, f"desk_books[{k}]", f"book {book!r} is listed twice")
+        out.append(book)
+    return tuple(out)
 
 
 def _places(top: Fields, room: RoomSpec, desk: str, shelves: tuple[str, ...]

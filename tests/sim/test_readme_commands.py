@@ -30,6 +30,7 @@ EXPECT: list[tuple[str, tuple[int, ...], tuple[str, ...]]] = [
     ("aprim run dock_charge", (0,), ("runs/latest/report.html",)),
     ("aprim run deliver_through_door", (0,), ("runs/latest/report.html",)),
     ("aprim run fetch_two", (0,), ("runs/latest/report.html",)),
+    ("aprim run book_return", (0,), ("runs/latest/report.html",)),
     ("aprim run --replay", (1,), ("runs/lasso/report.html", "runs/lasso/run.mp4")),
     ("aprim run", (0,), ("runs/latest/report.html", "runs/latest/run.mp4",
                          "runs/latest/trace.jsonl", "runs/latest/map.png")),

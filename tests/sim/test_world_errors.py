@@ -89,3 +89,30 @@ def test_missing_file_and_bad_yaml(tmp_path: Path) -> None:
     with pytest.raises(SpecError) as info:
         load_world(bad)
     assert info.value.location.file == str(bad) and info.value.location.line >= 1
+
+
+def test_desk_books_start_on_the_desk_and_leave_their_slot_empty() -> None:
+    from sim.world import book_placements, home_slot
+
+    world = parse_world(OFFICE.replace("target: b09\n", "target: b09\ndesk_books: [b09]\n"), "w.yaml")
+    on_desk = [p for p in book_placements(world) if p.book.id == "b09"]
+    assert len(on_desk) == 1 and on_desk[0].shelf == ""
+    assert abs(on_desk[0].z - (world.desk.height + on_desk[0].book.height / 2)) < 1e-9
+    slot = home_slot(world, "b09")
+    assert (slot.shelf, slot.board, slot.slot) == ("shelf_b", 1, 2)
+    # the neighbours keep their places: the slot is the gap it goes back to
+    plain = {p.book.id: (p.x, p.y) for p in book_placements(parse_world(OFFICE, "o.yaml"))}
+    moved = {p.book.id: (p.x, p.y) for p in book_placements(world)}
+    assert all(moved[b] == plain[b] for b in plain if b != "b09")
+
+
+@pytest.mark.parametrize(("entry", "message"), [
+    ("desk_books: [zz9]\n", "book 'zz9' is in no shelf row"),
+    ("desk_books: [b09, b09]\n", "book 'b09' is listed twice"),
+    ("desk_books: b09\n", "expected a list of book ids"),
+])
+def test_a_bad_desk_book_is_located(entry: str, message: str) -> None:
+    text = OFFICE.replace("target: b09\n", "target: b09\n" + entry)
+    err = _error(text)
+    assert err.location.line == _line_of(text, "desk_books")
+    assert err.field.startswith("desk_books") and message in err.message, err.one_line()
