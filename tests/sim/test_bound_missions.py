@@ -74,6 +74,7 @@ def test_a_sim_campaign_of_a_shipped_mission(name: str) -> None:
     ("fetch_two", "on_surface(object=target, surface=desk) and on_surface(object=c09, "
                   "surface=desk)): True"),
     ("deliver_through_door", ""),
+    ("book_return", "on_surface(object=target, surface=shelf_b, board=1)): True"),
 ])
 def test_aprim_run_of_a_shipped_mission_by_name(tmp_path: Path, name: str, done: str) -> None:
     env = {"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin", "MUJOCO_GL": "egl"}
