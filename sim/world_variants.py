@@ -141,7 +141,9 @@ def mission_variant(world: World, seed: int, ranges: MissionRanges = MissionRang
     and every book of the target's row a little off its slot. Everything from ``seed``."""
     rng = np.random.default_rng([seed, 8])
     out = world
-    if ranges.move_shelf:
+    # A target on the desk (issue 13's book_return) goes back to its own slot: the mission
+    # names that shelf, so its home is not moved.
+    if ranges.move_shelf and world.target not in world.desk_books:
         shelf = world.shelves[int(rng.integers(len(world.shelves)))].name
         out = move_target(world, shelf, int(rng.integers(6)))
     name = out.target_shelf()

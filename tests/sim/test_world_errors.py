@@ -116,3 +116,17 @@ def test_a_bad_desk_book_is_located(entry: str, message: str) -> None:
     err = _error(text)
     assert err.location.line == _line_of(text, "desk_books")
     assert err.field.startswith("desk_books") and message in err.message, err.one_line()
+
+
+def test_a_mission_variant_keeps_a_desk_books_home_slot() -> None:
+    """Campaign worlds move the target to a random shelf; a book on the desk must keep the
+    slot its mission returns it to (the control: a shelved target is moved for some seed)."""
+    from sim.world import home_slot
+    from sim.world_variants import mission_variant
+
+    plain = parse_world(OFFICE, "o.yaml")
+    on_desk = parse_world(OFFICE.replace("target: b09\n", "target: b09\ndesk_books: [b09]\n"),
+                          "w.yaml")
+    assert all(home_slot(mission_variant(on_desk, s), "b09").shelf == "shelf_b"
+               for s in range(12))
+    assert any(mission_variant(plain, s).target_shelf() != "shelf_b" for s in range(12))
