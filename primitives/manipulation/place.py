@@ -37,9 +37,16 @@ from primitives.manipulation.base_square import (
 )
 from primitives.manipulation.grasp_monitor import GraspMonitor
 from primitives.manipulation.keyframe_tick import tick_motion
-from primitives.manipulation.motion_player import BookEstimate, MotionPlayer, TickResult
+from primitives.manipulation.motion_player import (
+    BookEstimate,
+    MotionPlayer,
+    PlannedSegment,
+    Step,
+    TickResult,
+)
 from primitives.manipulation.motions import (
     LAND_BAND,
+    PICK_OUT_MOTION,
     PULL_RETURN,
     Expect,
     Frame,
@@ -50,7 +57,7 @@ from primitives.robot import Robot
 from primitives.world_map import Pose2D
 from spec.expr import Value
 
-__all__ = ["PLACE_MOTION", "GapSource", "Place", "PlaceInGap"]
+__all__ = ["PLACE_MOTION", "RETAKE_MOTION", "GapSource", "Place", "PlaceInGap"]
 
 GapSource = BookEstimate | Callable[[], BookEstimate | None] | None
 
@@ -85,6 +92,15 @@ PLACE_MOTION: tuple[Keyframe, ...] = (
     Keyframe("withdraw", 1.4, frame=Frame.BOOK, tool=(WITHDRAW, 0.0, 0.0)),
     Keyframe("stow", 2.0, frame=Frame.STOWED, hand=Hand.OPEN, expect=Expect.CLEAR),
 )
+
+
+#: A Fail's restore after the hand let go on the board: take the book again as PICK_OUT does,
+#: from the grip (a guarded close and squeeze, then PICK_OUT's lift, pull, back-off, swing into
+#: the carry posture and return of the base).
+RETAKE_MOTION: tuple[Keyframe, ...] = (
+    (Keyframe("retake", 1.0, hand=Hand.CLOSE, expect=Expect.GRASPED),)
+    + tuple(k for k in PICK_OUT_MOTION
+            if k.name in ("lift", "pull", "back_off", "raise", "tip_down", "carry", "return")))
 
 
 class Place(ActionPrimitive):
@@ -183,20 +199,37 @@ class Place(ActionPrimitive):
         return Status.RUNNING
 
     def restore(self) -> None:
+        """The motion backwards. If the hand had already let go on the board, it goes back
+        only as far as the grip, and takes the book again *as PICK_OUT does*
+        (:data:`RETAKE_MOTION`: a fresh guarded close and squeeze, lift, pull, swing into the
+        carry posture): closing the fingers back to their old targets on a book that settled
+        a few millimetres away does not hold it (issue 13's campaign, run 1)."""
         player = self._player
         if player is None:
             return
         player.abort()
-        player.load(player.reversal())
-        for _ in range(int(self.max_seconds / self.dt)):
-            if player.tick() is TickResult.DONE:
-                break
-        player.stop()
+        steps = player.reversal()
+        if self.placed:
+            cut = next((i for i, st in enumerate(steps)
+                        if isinstance(st, PlannedSegment) and st.keyframe.name == "undo_open"),
+                       len(steps))
+            steps = steps[:cut]
+        self._play(player, steps)
+        if self.placed:
+            again = MotionPlayer(self.robot, book=self.gap, dt=self.dt)
+            self._play(again, RETAKE_MOTION)
         self.robot.set_arm_targets(self._start_arm)
         self.robot.step(SETTLE_S)
-        if self.placed:  # the book was let go and taken again on the way back
+        if self.placed:
             self.grasp_monitor.engage()
         self.placed = False
+
+    def _play(self, player: MotionPlayer, steps: Sequence[Step]) -> None:
+        player.load(steps)
+        for _ in range(int(self.max_seconds / self.dt)):
+            if player.tick() in (TickResult.DONE, TickResult.PLAN_FAILED):
+                break
+        player.stop()
 
     def learned(self) -> Mapping[str, Value]:
         return {}

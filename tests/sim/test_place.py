@@ -156,3 +156,32 @@ def test_control_a_place_that_opens_before_the_board_bears_the_book_is_caught(
     result = place.run(Call(5, "PLACE", "TARGET"))
     assert result.outcome.value == "ok", result.message  # the bug does not show itself ...
     assert io.opened_at and io.opened_at[0] > OPEN_HEIGHT, io.opened_at  # ... the truth does
+
+
+class FailsAfterLettingGo(Place):
+    """A Fail forced once the hand has opened on the board and withdrawn (what the campaign's
+    ForcedFailure did in book_return's run 1): the restore must take the book again."""
+
+    def step(self) -> Status:
+        status = super().step()
+        if "withdraw" in self.keyframes_done and status is Status.RUNNING:
+            self._message = "forced Fail after letting go"
+            return Status.FAIL
+        return status
+
+
+def test_a_fail_after_letting_go_is_restored_with_the_book_taken_again(office: World) -> None:
+    r, pick, scene, _ = _picked(office)
+    start_base, start_arm = r.true_pose(), r.arm_state().positions
+    place = FailsAfterLettingGo(r, scene.book, monitor=pick.grasp_monitor)
+    result = place.run(Call(5, "PLACE", "TARGET"))
+    assert result.outcome.value == "fail" and result.restored, result.message
+    r.step(1.0)
+    gt = ground_truth(r)
+    assert gt["holding"] is True and gt["target_on_shelf"] == "", gt
+    arm_off = max(abs(a - b) for a, b in zip(r.arm_state().positions, start_arm))
+    pose = r.true_pose()
+    base_off = math.hypot(pose.x - start_base.x, pose.y - start_base.y)
+    print(f"PLACE Fail after letting go: book taken again; arm {math.degrees(arm_off):.2f} deg, "
+          f"base {base_off * 1000:.1f} mm from the start")
+    assert arm_off < ARM_BACK and base_off < BASE_BACK
