@@ -50,6 +50,7 @@ from primitives.perception.approach import Approach, ApproachConfig
 from primitives.perception.search import Search, SearchConfig
 from primitives.robot import Robot
 from primitives.world_map import Pose2D, Shelf, WorldMap
+from sim.appearance import AppearanceGap
 from sim.known_map import CatalogueEntry, catalogue_entry
 from sim.world import World, dock_pose
 from spec.expr import Value
@@ -64,8 +65,10 @@ class Kit:
 
     def __init__(self, robot: Robot, world_map: WorldMap, world: World,
                  keep_views: bool = True,
-                 objects: tuple[tuple[str, str, str | None], ...] = ()) -> None:
+                 objects: tuple[tuple[str, str, str | None], ...] = (),
+                 appearance: AppearanceGap | None = None, seed: int = 0) -> None:
         self.robot = robot
+        self._appearance = (appearance, seed)  # the catalogue photos' gap (sim.appearance)
         self.world_map = world_map
         self._world = world    # for catalogue entries (what a book looks like), docks, doors
         #: param -> (book id, shelf name or None: the knowledge says)
@@ -109,7 +112,7 @@ class Kit:
     def entry_for(self, call: Call) -> CatalogueEntry:
         book = self.book_for(call)
         if book not in self._entries:
-            self._entries[book] = catalogue_entry(self._world, book)
+            self._entries[book] = catalogue_entry(self._world, book, *self._appearance)
         return self._entries[book]
 
     def shelf_for(self, call: Call) -> Shelf:

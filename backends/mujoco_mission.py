@@ -156,9 +156,10 @@ class SimMission:
         self.io = RecordingRobot(self.robot, record_every, video_size)
         self.restore_tolerance = restore_tolerance or RestoreTolerance()
         self.progress = progress
-        self.world_map = known_map(world)
+        gap = self.robot.faults.appearance  # the map and the catalogue photos are off too
+        self.world_map = known_map(world, gap, seed)
         self.kit = Kit(self.io, self.world_map, world, keep_views,
-                       tuple((p, b, s) for p, b, s, _ in bound.binding.objects))
+                       tuple((p, b, s) for p, b, s, _ in bound.binding.objects), gap, seed)
         self.move = self.kit.move
         self.injector = Injector(lambda: self.robot.time, forced, pattern)
         self.measures: list[StepMeasure] = []

@@ -13,7 +13,10 @@ its fault list — a tuple of independent items, so a failing run can be shrunk 
   world has, and MOVE_TO does not watch the grasp) or
   ``moved`` to another shelf at the start (probability ``moved``);
 - ``ForcedFailure`` — 0 to ``max_forced`` primitive failures at random times (a Give up with
-  probability ``forced_giveup``).
+  probability ``forced_giveup``);
+- ``AppearanceGap`` — always (``appearance``, the default gap): the run's own template photo,
+  lighting, camera calibration and map error are drawn from its seed (``sim.appearance``);
+  shrinking can drop it (a run without it has no gap).
 
 Times are drawn in ``[0, horizon]`` simulated seconds (a nominal book mission takes ~90 s).
 """
@@ -25,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from sim.appearance import AppearanceGap
 from sim.fault_file import SimFaults
 from sim.faults import FaultPlan, ObstacleAppears, TargetFault, WheelSlip
 from sim.injection import ForcedFailure
@@ -33,7 +37,7 @@ from sim.world_variants import MissionRanges, mission_variant
 
 __all__ = ["CampaignFaultRanges", "FaultItem", "draw_run", "fault_item_json", "faults_of"]
 
-FaultItem = WheelSlip | ObstacleAppears | TargetFault | ForcedFailure
+FaultItem = WheelSlip | ObstacleAppears | TargetFault | ForcedFailure | AppearanceGap
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,6 +52,7 @@ class CampaignFaultRanges:
     forced_giveup: float = 0.1
     horizon: float = 90.0
     world: MissionRanges = MissionRanges()
+    appearance: AppearanceGap | None = AppearanceGap()
 
 
 def draw_run(world: World, seed: int, ranges: CampaignFaultRanges = CampaignFaultRanges()
@@ -72,17 +77,21 @@ def draw_run(world: World, seed: int, ranges: CampaignFaultRanges = CampaignFaul
         f = rng.uniform(size=2)
         items.append(ForcedFailure(round(float(f[0] * ranges.horizon), 2),
                                    "giveup" if f[1] < ranges.forced_giveup else "fail"))
+    if ranges.appearance is not None:
+        items.append(ranges.appearance)
     return w, tuple(items)
 
 
 def faults_of(items: tuple[FaultItem, ...]) -> SimFaults:
-    """The :class:`SimFaults` of a fault list (no slip item: a slip-free base)."""
+    """The :class:`SimFaults` of a fault list (no slip item: a slip-free base; no
+    appearance item: no appearance gap)."""
     base = FaultPlan()
     slip = next((x for x in items if isinstance(x, WheelSlip)), WheelSlip())
     obstacles = tuple(x for x in items if isinstance(x, ObstacleAppears))
     target = next((x for x in items if isinstance(x, TargetFault)), None)
     forced = tuple(sorted((x for x in items if isinstance(x, ForcedFailure)), key=lambda f: f.at))
-    plan = FaultPlan(slip, base.bias, base.noise, (), obstacles, target, ())
+    gap = next((x for x in items if isinstance(x, AppearanceGap)), AppearanceGap.none())
+    plan = FaultPlan(slip, base.bias, base.noise, (), obstacles, target, (), gap)
     return SimFaults(plan, forced, "campaign")
 
 

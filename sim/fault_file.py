@@ -13,6 +13,13 @@ plus the forced primitive failures of :mod:`sim.injection`. The file is YAML::
                                                       #   x0, y0, x1, y1}])
     pushes: [{at: 80, duration: 0.3, force: [0, 0, -60]}]          # BookPush
     forced: [{at: 30.0, outcome: fail}]               # the primitive running at 30 s fails there
+    appearance:                                       # AppearanceGap (on by default; false: off)
+      template: {colour_gain: 0.08, gamma: 0.15, blur_px: 2, scale: 0.02, rotation_deg: 1,
+                 jpeg_quality: 75}
+      camera: {read: 2, shot: 0.04, exposure: 0.1, shutter_s: 0.01, blur_depth_m: 0.4}
+      lighting: {intensity: 0.3, tint: 0.03}
+      calibration: {focal: 0.02, principal_px: 3, hand_eye_m: 0.003, hand_eye_deg: 1}
+      map: {position_m: 0.03, yaw_deg: 2}
 
 Every field is optional; unknown fields and bad values are located :class:`SpecError`\\ s
 (``plan.yaml:4:7: obstacles[0].at: expected a number``). Hidden obstacle names and book ids
@@ -25,6 +32,15 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from sim.appearance import (
+    AppearanceGap,
+    Calibration,
+    CameraNoise,
+    Lighting,
+    MapError,
+    TemplatePhoto,
+    appearance_from_json,
+)
 from sim.faults import (
     BookPush,
     CameraFault,
@@ -40,7 +56,7 @@ from sim.injection import ForcedFailure
 from sim.world import World
 from sim.yaml_fields import Fields
 from spec.errors import Location, SpecError
-from spec.yaml_source import YNode, parse_yaml, read_yaml_file
+from spec.yaml_source import YMap, YNode, YScalar, parse_yaml, read_yaml_file
 
 __all__ = ["SimFaults", "check_against_world", "load_sim_faults", "parse_sim_faults",
            "sim_faults_from_json", "sim_faults_to_json"]
@@ -78,6 +94,59 @@ def _opt_num(f: Fields, key: str) -> float | None:
 def _items(f: Fields, key: str) -> list[tuple[YNode, str]]:
     seq = f.opt_seq(key)
     return [] if seq is None else [(x, f"{key}[{i}]") for i, x in enumerate(seq.items)]
+
+
+def _section(f: Fields, key: str) -> Fields | None:
+    """The sub-mapping ``key`` (None when written ``false``: that part of the gap is off)."""
+    node = f.raw(key)
+    if node is None:
+        return Fields(YMap((), f.node.loc), f.sub(key))
+    if isinstance(node, YScalar) and node.value is False:
+        return None
+    return Fields(node, f.sub(key))
+
+
+def _appearance(top: Fields) -> AppearanceGap:
+    """The ``appearance`` block: omitted fields keep their defaults, ``false`` turns the
+    whole gap (or one part of it) off; every value is capped (docs/simulation.md)."""
+    node = top.raw("appearance")
+    if node is None:
+        return AppearanceGap()
+    if isinstance(node, YScalar) and isinstance(node.value, bool):
+        return AppearanceGap() if node.value else AppearanceGap.none()
+    a = Fields(node, "appearance")
+    off = AppearanceGap.none()
+    d = AppearanceGap()
+    t = _section(a, "template")
+    template = off.template if t is None else TemplatePhoto(
+        t.num("colour_gain", d.template.colour_gain, 0.0, 0.5),
+        t.num("gamma", d.template.gamma, 0.0, 0.5), t.num("blur_px", d.template.blur_px, 0.0, 10.0),
+        t.num("scale", d.template.scale, 0.0, 0.2),
+        t.num("rotation_deg", d.template.rotation_deg, 0.0, 10.0),
+        t.integer("jpeg_quality", d.template.jpeg_quality, 0, 100))
+    c = _section(a, "camera")
+    camera = off.camera if c is None else CameraNoise(
+        c.num("read", d.camera.read, 0.0, 50.0), c.num("shot", d.camera.shot, 0.0, 5.0),
+        c.num("exposure", d.camera.exposure, 0.0, 0.5),
+        c.num("shutter_s", d.camera.shutter_s, 0.0, 0.1),
+        c.num("blur_depth_m", d.camera.blur_depth_m, 0.05, 10.0))
+    li = _section(a, "lighting")
+    lighting = off.lighting if li is None else Lighting(
+        li.num("intensity", d.lighting.intensity, 0.0, 0.9), li.num("tint", d.lighting.tint, 0.0, 0.3))
+    ca = _section(a, "calibration")
+    calibration = off.calibration if ca is None else Calibration(
+        ca.num("focal", d.calibration.focal, 0.0, 0.2),
+        ca.num("principal_px", d.calibration.principal_px, 0.0, 50.0),
+        ca.num("hand_eye_m", d.calibration.hand_eye_m, 0.0, 0.05),
+        ca.num("hand_eye_deg", d.calibration.hand_eye_deg, 0.0, 10.0))
+    mp = _section(a, "map")
+    map_error = off.map if mp is None else MapError(
+        mp.num("position_m", d.map.position_m, 0.0, 0.5), mp.num("yaw_deg", d.map.yaw_deg, 0.0, 20.0))
+    for part in (t, c, li, ca, mp):
+        if part is not None:
+            part.finish()
+    a.finish()
+    return AppearanceGap(template, camera, lighting, calibration, map_error)
 
 
 def _build(node: YNode, source: str) -> SimFaults:
@@ -150,9 +219,10 @@ def _build(node: YNode, source: str) -> SimFaults:
         forced.append(ForcedFailure(fo.num("at", lo=0.0), "fail" if outcome == "fail"
                                     else "giveup"))
         fo.finish()
+    appearance = _appearance(top)
     top.finish()
     full = FaultPlan(slip, plan.bias, noise, tuple(cameras), tuple(obstacles), target,
-                     tuple(pushes))
+                     tuple(pushes), appearance)
     return SimFaults(full, tuple(sorted(forced, key=lambda x: x.at)), source, tuple(where))
 
 
@@ -204,7 +274,8 @@ def sim_faults_from_json(data: dict[str, Any], where: Location,
                          tuple(ObstacleAppears(**o) for o in data["obstacles"]),
                          None if t is None else TargetFault(**t),
                          tuple(BookPush(p["at"], p["duration"], tuple(p["force"]), p["book"])
-                               for p in data["pushes"]))
+                               for p in data["pushes"]),
+                         appearance_from_json(data.get("appearance")))
         forced = tuple(ForcedFailure(float(x["at"]), x["outcome"]) for x in data["forced"])
     except (KeyError, TypeError, ValueError) as exc:
         raise SpecError(where, field_name, f"not a simulated fault plan ({exc})") from None

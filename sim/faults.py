@@ -13,6 +13,8 @@ a ``numpy.random.Generator`` spawned from the robot's explicit seed, one stream 
 - :class:`ObstacleAppears` — a hidden obstacle of the world moved into place at a given time.
 - :class:`TargetFault` — the target book removed from the world, or swapped with another book.
 - :class:`BookPush` — an external force on a book (the held one, by default) for a while.
+- :class:`~sim.appearance.AppearanceGap` — the template is a photo, cameras are noisy and
+  miscalibrated, the lights vary and the known map is off (on by default; ``sim.appearance``).
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+
+from sim.appearance import AppearanceGap
 
 __all__ = [
     "BookPush",
@@ -125,7 +129,8 @@ class BookPush:
 @dataclass(frozen=True, slots=True)
 class FaultPlan:
     """Everything that goes wrong in one run. ``FaultPlan()`` is the nominal robot: a little
-    slip and encoder noise (odometry drifts slowly, as on a real base), nothing else."""
+    slip and encoder noise (odometry drifts slowly, as on a real base) and the default
+    appearance gap (``sim.appearance``), nothing else."""
 
     slip: WheelSlip = WheelSlip(ratio=0.01)
     bias: OdometryBias = OdometryBias()
@@ -134,11 +139,13 @@ class FaultPlan:
     obstacles: tuple[ObstacleAppears, ...] = ()
     target: TargetFault | None = None
     pushes: tuple[BookPush, ...] = ()
+    appearance: AppearanceGap = AppearanceGap()
 
     @staticmethod
     def ideal() -> FaultPlan:
-        """No slip, no noise, no faults: sensors report the simulated world exactly."""
-        return FaultPlan(slip=WheelSlip(), noise=SensorNoise())
+        """No slip, no noise, no faults, no appearance gap: sensors report the simulated world
+        exactly."""
+        return FaultPlan(slip=WheelSlip(), noise=SensorNoise(), appearance=AppearanceGap.none())
 
 
 @dataclass(frozen=True, slots=True)
@@ -151,9 +158,11 @@ class Streams:
     joint: np.random.Generator
     camera: np.random.Generator
     events: np.random.Generator
+    appearance: np.random.Generator  # drawn once per run: calibration and lighting
 
 
 def streams(seed: int) -> Streams:
-    """The random streams of a run with ``seed``; the same seed gives the same streams."""
-    children = np.random.SeedSequence(seed).spawn(6)
+    """The random streams of a run with ``seed``; the same seed gives the same streams (a
+    child stream does not depend on how many are spawned after it)."""
+    children = np.random.SeedSequence(seed).spawn(7)
     return Streams(*(np.random.default_rng(c) for c in children))

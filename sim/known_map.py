@@ -7,6 +7,10 @@ poses and book regions, the landmarks, the start and the goal (the desk's stand 
 
 The target is given as a catalogue entry: its id, title, spine size and the spine image SEARCH
 matches against. None of this is simulator ground truth.
+
+With an :class:`~sim.appearance.AppearanceGap` (a run's ``FaultPlan.appearance``) and the run's
+seed, the map's furniture is off its true pose (``gap.map``) and the spine image is a photo of
+the texture, not the texture (``gap.template``); without one, both are exact.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from primitives.world_map import Box2D, Landmark, Shelf, WorldMap
+from sim.appearance import AppearanceGap, perturb_furniture, photo_rng, spine_photo
 from sim.spine_textures import PX_PER_M, catalogue_image
 from sim.world import (
     BOARD_THICKNESS,
@@ -62,14 +67,17 @@ def _shelf(world: World, index: int) -> Shelf:
     )
 
 
-def known_map(world: World) -> WorldMap:
-    """The map the robot is given for ``world``.
+def known_map(world: World, gap: AppearanceGap | None = None, seed: int = 0) -> WorldMap:
+    """The map the robot is given for ``world`` (furniture off by ``gap.map``, drawn from
+    ``seed``, when a gap is given).
 
     ``obstacles`` lists every known footprint (shelves and the desk included, so a planner can
     use it alone); ``Shelf.region_half`` is along the shelf's own axes (depth, width, height),
     like a :class:`Box2D`'s half extents; ``Shelf.facing_yaw`` is the direction the shelf
     front faces (the robot at ``stand`` faces the opposite way).
     """
+    if gap is not None:
+        world = perturb_furniture(world, gap.map, np.random.default_rng([seed, 0x3A9]))
     r = world.room
     shelves = tuple(_shelf(world, i) for i in range(len(world.shelves)))
     d = world.desk
@@ -85,12 +93,19 @@ def known_map(world: World) -> WorldMap:
                     world.start, desk_stand(d))
 
 
-def target_entry(world: World) -> CatalogueEntry:
+def target_entry(world: World, gap: AppearanceGap | None = None, seed: int = 0
+                 ) -> CatalogueEntry:
     """The catalogue entry of the book the mission must fetch."""
-    return catalogue_entry(world, world.target)
+    return catalogue_entry(world, world.target, gap, seed)
 
 
-def catalogue_entry(world: World, book_id: str) -> CatalogueEntry:
-    """The catalogue entry of any book of the world (KeyError if it has none)."""
+def catalogue_entry(world: World, book_id: str, gap: AppearanceGap | None = None,
+                    seed: int = 0) -> CatalogueEntry:
+    """The catalogue entry of any book of the world (KeyError if it has none); its image is
+    the texture itself, or with ``gap`` a photo of it (``gap.template``, drawn from ``seed``
+    and the book id)."""
     b = world.book(book_id)
-    return CatalogueEntry(b.id, b.title, b.thickness, b.height, catalogue_image(b), PX_PER_M)
+    image = catalogue_image(b)
+    if gap is not None:
+        image = spine_photo(image, gap.template, photo_rng(seed, b.id))
+    return CatalogueEntry(b.id, b.title, b.thickness, b.height, image, PX_PER_M)

@@ -12,6 +12,7 @@ mecanum forward kinematics. It is never set from the simulator's base pose.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -29,6 +30,7 @@ from primitives.robot import (
     RobotDescription,
 )
 from primitives.world_map import Pose2D
+from sim.appearance import CalibrationDraw, corrupt_frame, draw_calibration, motion_blur_px
 from sim.faults import FaultPlan, Occlusion, Streams, streams
 from sim.mecanum import MECANUM
 from sim.rendering import CameraRenderer
@@ -108,6 +110,13 @@ class MujocoRobot:
         mujoco.mj_forward(m, self.data)
 
         self._rng: Streams = streams(seed)
+        self._nominal_fovy = {c: float(m.cam_fovy[m.camera(f"{c}_cam").id])
+                              for c in ("hand", "base")}
+        self._nominal_light = m.light_diffuse.copy()
+        hc = m.camera("hand_cam").id
+        self._nominal_hand_cam = (m.cam_pos[hc].copy(), m.cam_quat[hc].copy())
+        #: the drawn calibration errors (ground truth: what the robot's model gets wrong)
+        self.calibration = self.draw_appearance(self._rng.appearance)
         slip = self.faults.slip
         self._slip = np.clip(slip.ratio * (1.0 + slip.spread * self._rng.slip.uniform(
             -1.0, 1.0, 4)), 0.0, 0.95)
@@ -171,6 +180,7 @@ class MujocoRobot:
             renderer = CameraRenderer(self.model, *self._camera_sizes[camera])
             self._renderers[camera] = renderer
         img = renderer.render(self.data, name)
+        img = self._sensor(camera, name, img)
         if self.faults.noise.pixel > 0.0:
             n = self._rng.camera.standard_normal(img.shape, dtype=np.float32)
             img = np.clip(img + n * self.faults.noise.pixel, 0, 255).astype(np.uint8)
@@ -178,9 +188,9 @@ class MujocoRobot:
             for occ in fault.occlusions:
                 if occ.start <= self.time < occ.end:
                     paint_occlusion(img, occ)
-        fovy = float(self.model.cam_fovy[self.model.camera(name).id])
         img.setflags(write=False)
-        return CameraImage(self.time, camera, img, fovy)
+        # The nominal field of view: what the calibration says, not what the renderer used.
+        return CameraImage(self.time, camera, img, self._nominal_fovy[camera])
 
     def arm_state(self) -> JointState:
         d = self.data
@@ -260,6 +270,60 @@ class MujocoRobot:
         self._renderers.clear()
 
     # ----------------------------------------------------------------------- internals
+    def draw_appearance(self, rng: np.random.Generator,
+                        camera_rng: np.random.Generator | None = None) -> CalibrationDraw:
+        """Draw lighting and calibration errors from ``rng`` and put them into the model, from
+        the nominal values each time: the renderer draws the true camera, the description and
+        the reported ``fovy_deg`` stay nominal (``sim.appearance``). Done once at
+        construction from the seed; the view generator redraws per view (and hands the
+        per-frame noise its own ``camera_rng``, so each view is replayable alone)."""
+        gap, m = self.faults.appearance, self.model
+        if camera_rng is not None:
+            self._rng = dataclasses.replace(self._rng, camera=camera_rng)
+        light = gap.lighting
+        for i in range(m.nlight):
+            gain = 1.0 + (rng.uniform(-light.intensity, light.intensity)
+                          if light.intensity > 0 else 0.0)
+            tint = 1.0 + (rng.uniform(-light.tint, light.tint, 3) if light.tint > 0 else 0.0)
+            m.light_diffuse[i] = np.clip(self._nominal_light[i] * gain * tint, 0.0, 1.0)
+        cal = draw_calibration(gap.calibration, rng)
+        for cam, nominal in self._nominal_fovy.items():
+            half = math.radians(nominal) / 2.0
+            m.cam_fovy[m.camera(f"{cam}_cam").id] = math.degrees(
+                2.0 * math.atan(math.tan(half) / cal.focal_scale[cam]))
+        cid = m.camera("hand_cam").id
+        pos, quat = self._nominal_hand_cam
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, quat)
+        m.cam_pos[cid] = pos + rot.reshape(3, 3) @ np.asarray(cal.hand_eye_shift)
+        rv = np.asarray(cal.hand_eye_rotvec)
+        angle = float(np.linalg.norm(rv))
+        q = quat.copy()
+        if angle > 0.0:
+            dq = np.zeros(4)
+            mujoco.mju_axisAngle2Quat(dq, rv / angle, angle)
+            mujoco.mju_mulQuat(q, quat, dq)
+        m.cam_quat[cid] = q
+        mujoco.mj_forward(m, self.data)
+        self.calibration = cal
+        return cal
+
+    def _sensor(self, camera: CameraName, name: str,
+                img: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
+        """The appearance gap on a rendered frame: principal-point error, motion blur while
+        the camera moves, exposure, shot and read noise."""
+        gap = self.faults.appearance
+        noise = gap.camera
+        blur = (0.0, 0.0)
+        if noise.shutter_s > 0.0:
+            vel = np.zeros(6)
+            mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_CAMERA,
+                                     self.model.camera(name).id, vel, 1)
+            focal = 0.5 * img.shape[0] / math.tan(math.radians(self._nominal_fovy[camera]) / 2)
+            blur = motion_blur_px(vel, focal, noise)
+        return corrupt_frame(img, noise, self._rng.camera,
+                             self.calibration.principal_shift[camera], blur)
+
     def _set_targets(self, positions: Sequence[float], act: npt.NDArray[np.int_],
                      what: str) -> None:
         vals = np.asarray(list(positions), dtype=float)

@@ -25,6 +25,13 @@ What varies (see :class:`ViewConfig`):
   frame), painted by the same code as a camera occlusion fault (:func:`paint_occlusion`).
 - **sensing**: pixel noise; the range is the *measured* depth of the shelf front along the
   optical axis (the spines stand 1 cm behind it), with ``range_sigma`` relative error.
+- **appearance gap** (``ViewConfig.appearance``, on by default; ``sim.appearance``): the
+  template is a per-view photo of the spine, the frame comes through the robot's sensor model
+  (read and shot noise, exposure, motion blur: in ``moving_fraction`` of the views the arm is
+  moving), and each view redraws the camera's calibration error — the matcher is told the
+  nominal camera, the label is projected through the true one. With
+  ``AppearanceGap.none()`` the views are those of the earlier benchmark (``pixel_noise``
+  added instead of the sensor model).
 
 Views in which the target or a look-alike is cut by the frame edge are redrawn: the matcher
 needs the whole spine (SEARCH's sweep guarantees each spine is whole in some frame).
@@ -46,6 +53,7 @@ from primitives.perception.arm_sweep import ArmGeometry, solve_point
 from primitives.vision.benchmark import LabelledView
 from primitives.vision.camera import CameraIntrinsics, RigidTransform, optical_from_mujoco
 from primitives.vision.template_match import Box
+from sim.appearance import AppearanceGap
 from sim.faults import FaultPlan, Occlusion, TargetFault
 from sim.known_map import target_entry
 from sim.mujoco_robot import MujocoRobot, paint_occlusion
@@ -90,6 +98,10 @@ class ViewConfig:
     range_sigma: float = 0.01
     pixel_noise: float = 2.0
     camera_size: tuple[int, int] = (640, 480)  # the hand camera's (sim.MujocoRobot)
+    appearance: AppearanceGap = AppearanceGap()
+    moving_fraction: float = 0.3  # views taken with the arm moving (motion blur)
+    lift_speed: float = 0.08      # m/s, at most, when moving
+    pan_speed: float = 0.15       # rad/s of the shoulder yaw, at most, when moving
 
 
 def variant_world(world: World, seed: int) -> World:
@@ -123,16 +135,16 @@ def variant_world(world: World, seed: int) -> World:
                                catalogue=world.catalogue + tuple(fakes))
 
 
-def _robots(world: World, seed: int, size: tuple[int, int]) -> dict[str, MujocoRobot]:
+def _robots(world: World, seed: int, cfg: ViewConfig) -> dict[str, MujocoRobot]:
     variant = variant_world(world, seed)
     plans = {"office": (world, None), "swapped": (world, TargetFault("moved", 0.0, _SWAP)),
              "removed": (world, TargetFault("absent", 0.0)), "variant": (variant, None),
              "variant_removed": (variant, TargetFault("absent", 0.0))}
     out = {}
     for key, (w, fault) in plans.items():
-        robot = MujocoRobot(w, seed=seed, faults=dataclasses.replace(FaultPlan.ideal(),
-                                                                     target=fault),
-                            sleep=False, hand_camera_size=size)
+        plan = dataclasses.replace(FaultPlan.ideal(), target=fault, appearance=cfg.appearance)
+        robot = MujocoRobot(w, seed=seed, faults=plan, sleep=False,
+                            hand_camera_size=cfg.camera_size)
         robot.step(robot.model.opt.timestep)  # a target fault at t = 0 takes effect
         out[key] = robot
     return out
@@ -156,14 +168,15 @@ def _spine_face(robot: MujocoRobot, book_id: str) -> tuple[npt.NDArray[np.float6
 
 
 def _box(cam: CameraIntrinsics, world_from_cam: RigidTransform,
-         corners: npt.NDArray[np.float64]) -> tuple[Box, bool] | None:
-    """Pixel box of projected corners and whether it lies wholly in the frame (2 px margin);
-    ``None`` if the box misses the frame entirely."""
+         corners: npt.NDArray[np.float64], shift: tuple[float, float] = (0.0, 0.0)
+         ) -> tuple[Box, bool] | None:
+    """Pixel box of projected corners (the principal point ``shift`` px off the centre) and
+    whether it lies wholly in the frame (2 px margin); ``None`` if it misses the frame."""
     inv = world_from_cam.inverse()
     pts = [inv.apply(c) for c in corners]
     if any(p[2] <= 0.01 for p in pts):
         return None
-    uv = np.array([cam.project(p) for p in pts])
+    uv = np.array([cam.project(p) for p in pts]) + np.asarray(shift)
     x0, y0 = uv.min(axis=0)
     x1, y1 = uv.max(axis=0)
     if x1 < 0 or y1 < 0 or x0 > cam.width or y0 > cam.height:
@@ -255,7 +268,8 @@ def _one_view(robots: dict[str, MujocoRobot], geom: ArmGeometry, seed: int, inde
     _, key, book, present = SCENES[scene]
     robot = robots[key]
     aim_id = _aim_book(robot, key, book, rng)
-    entry = target_entry(robot.world)
+    gap = cfg.appearance
+    entry = target_entry(robot.world, gap, seed * 1_000_003 + index)
     template = np.ascontiguousarray(cv2.cvtColor(entry.image, cv2.COLOR_RGB2BGR), np.uint8)
     if aim_id not in _present_books(robot):
         centre, normal = _original_face(robot, aim_id)
@@ -266,16 +280,21 @@ def _one_view(robots: dict[str, MujocoRobot], geom: ArmGeometry, seed: int, inde
                       robot.world.target))]
     w, h = cfg.camera_size
     for _attempt in range(50):
+        robot.draw_appearance(rng, np.random.default_rng([seed, index, _attempt, 7]))
         _set_lighting(robot, rng, cfg)
         side = np.array([-normal[1], normal[0], 0.0])
         aim = centre + side * rng.uniform(-0.12, 0.12) + np.array([0, 0, rng.uniform(-0.03, 0.03)])
         distance = _pose_camera(robot, geom, aim, normal, rng, cfg)
         if distance is None:
             continue
+        moving = rng.random() < cfg.moving_fraction
+        _set_arm_velocity(robot, rng, cfg if moving else None)
         frame = robot.camera_image("hand")
         assert frame is not None  # an ideal plan has no dropouts
-        cam = CameraIntrinsics(w, h, frame.fovy_deg)
+        cam = CameraIntrinsics(w, h, frame.fovy_deg)  # what the robot is told
         cid = robot.model.camera("hand_cam").id
+        true_cam = CameraIntrinsics(w, h, float(robot.model.cam_fovy[cid]))
+        shift = robot.calibration.principal_shift["hand"]
         world_from_cam = optical_from_mujoco(robot.data.cam_xpos[cid], robot.data.cam_xmat[cid])
         box: Box | None = None
         ok = True
@@ -283,7 +302,7 @@ def _one_view(robots: dict[str, MujocoRobot], geom: ArmGeometry, seed: int, inde
         for b in [robot.world.target, *lookalikes]:
             if b not in _present_books(robot):
                 continue
-            seen = _box(cam, world_from_cam, _spine_corners(robot, b))
+            seen = _box(true_cam, world_from_cam, _spine_corners(robot, b), shift)
             if seen is None:
                 continue
             if not seen[1]:
@@ -300,7 +319,9 @@ def _one_view(robots: dict[str, MujocoRobot], geom: ArmGeometry, seed: int, inde
         if rng.random() < cfg.occluded_fraction:
             image = _occlude(image, box, rng, cfg)
             tags.append("occluded")
-        if cfg.pixel_noise > 0.0:
+        if moving:
+            tags.append("moving")
+        if cfg.pixel_noise > 0.0 and gap == AppearanceGap.none():
             noise = rng.normal(0.0, cfg.pixel_noise, image.shape)
             image = np.asarray(np.clip(image + noise, 0, 255), np.uint8)
         depth = _front_depth(world_from_cam, centre, normal)
@@ -309,6 +330,19 @@ def _one_view(robots: dict[str, MujocoRobot], geom: ArmGeometry, seed: int, inde
         return LabelledView(image, template, (entry.thickness, entry.height), present, box,
                             float(measured), cam, tuple(tags))
     raise RuntimeError(f"view {index} of seed {seed}: no usable pose in 50 draws")
+
+
+def _set_arm_velocity(robot: MujocoRobot, rng: np.random.Generator,
+                      cfg: ViewConfig | None) -> None:
+    """The arm moving (lift and shoulder yaw at random speeds) or still (``cfg`` None): the
+    sensor model blurs a frame taken while the camera moves."""
+    m, d = robot.model, robot.data
+    dofs = [m.joint(j).dofadr[0] for j in ARM_JOINTS]
+    d.qvel[dofs] = 0.0
+    if cfg is not None:
+        d.qvel[dofs[0]] = rng.uniform(-cfg.lift_speed, cfg.lift_speed)
+        d.qvel[dofs[1]] = rng.uniform(-cfg.pan_speed, cfg.pan_speed)
+    mujoco.mj_forward(m, d)
 
 
 def _looks_like(b: BookSpec, target: BookSpec) -> bool:
@@ -366,7 +400,7 @@ def generate_views(n: int, seed: int, config: ViewConfig | None = None,
     """``n`` labelled views (lazily); the same ``(n, seed, config)`` gives the same views."""
     cfg = config if config is not None else ViewConfig()
     base_world = world if world is not None else load_world(DEFAULT_WORLD)
-    robots = _robots(base_world, seed, cfg.camera_size)
+    robots = _robots(base_world, seed, cfg)
     geom = ArmGeometry.from_description(next(iter(robots.values())).description)
     try:
         for i in range(n):

@@ -112,6 +112,7 @@ class MatcherConfig:
     slack_y_px: int = 2
     slack_y_frac: float = 0.0125
     max_occluded_bands: int = 2
+    occlusion_penalty: float = 0.0  # subtracted from the score per occluded band
     refine_factors: tuple[float, ...] = (0.97, 0.98, 0.99, 1.01, 1.02, 1.03)
     refine_window_px: int = 2
     max_colour_distance: float = 18.0
@@ -141,8 +142,13 @@ class MatcherConfig:
 #: 500 views, seeds 4 and 5): true targets verified at 0.89 and above (occluded ones too),
 #: look-alikes at 0.84 at most (a05 "Robot Visions" with its last letter occluded); lighting
 #: tints move a true target's colour up to 19 Lab units. The defaults (0.80, 18) were set on
-#: the 320×240 synthetic fixtures, where scores are lower all round.
-HAND_CAMERA_CONFIG = MatcherConfig(min_score=0.86, max_colour_distance=24.0)
+#: the 320×240 synthetic fixtures, where scores are lower all round. With the appearance gap
+#: (issue 16: the template a photo, sensor noise, calibration error) a look-alike whose one
+#: differing word was under an occluder reached 0.88 on its remaining bands: a band left out
+#: is evidence missing, so each costs ``occlusion_penalty`` (true targets with one band
+#: occluded verified at 0.94 and above).
+HAND_CAMERA_CONFIG = MatcherConfig(min_score=0.86, max_colour_distance=24.0,
+                                   occlusion_penalty=0.02)
 
 
 @dataclass(frozen=True, slots=True)
@@ -286,4 +292,5 @@ class Matcher:
                             max(2, round(cfg.slack_x_frac * c.box[2])),
                             max(cfg.slack_y_px, round(cfg.slack_y_frac * c.box[3])), hidden)
         dist = colour_distance(image, c.box, self._template, cfg.colour_bands, hidden)
-        return _Verified(c, bands.weakest(), dist, bands.n_occluded)
+        score = bands.weakest() - cfg.occlusion_penalty * bands.n_occluded
+        return _Verified(c, score, dist, bands.n_occluded)

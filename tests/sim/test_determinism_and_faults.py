@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from primitives.world_map import Pose2D
+from sim.appearance import AppearanceGap
 from sim.arm_pose import place_base
 from sim.faults import (
     BookPush,
@@ -114,7 +115,8 @@ def test_range_noise_and_dropout(office: World) -> None:
 
 
 def test_pixel_noise(office: World) -> None:
-    noisy = MujocoRobot(office, seed=0, faults=FaultPlan(noise=SensorNoise(pixel=8.0)))
+    noisy = MujocoRobot(office, seed=0, faults=FaultPlan(noise=SensorNoise(pixel=8.0),
+                                                         appearance=AppearanceGap.none()))
     clean = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
     a, b = noisy.camera_image("base"), clean.camera_image("base")
     assert a is not None and b is not None
