@@ -78,7 +78,8 @@ class SearchConfig:
     joint_speed: float = 0.8
     frame_wait_ticks: int = 10
     coverage: float = 0.75
-    lateral_uncertainty_m: float = 0.05
+    lateral_uncertainty_m: float = 0.08  # the base 5 cm off its stop, the map 3 cm off
+    distance_fallbacks_m: tuple[float, ...] = (0.04, -0.04, 0.08)
     size_depth_tolerance: float = 0.08
     home_tolerance_rad: float = math.radians(0.3)
     max_tracking_error: float = 0.1
@@ -145,8 +146,15 @@ def plan_sweep(geom: ArmGeometry, face: ShelfFace, shelf: Shelf, spine_size_m: t
             cos_t = float(to_sh @ np.asarray(face.normal))
             if cos_t < 0.4:
                 continue
-            cam_xy = np.asarray(aim) + to_sh * (d / cos_t)
-            sol = solve_point(geom, (cam_xy[0], cam_xy[1], z), cam_x, prefer=q)
+            sol = None
+            # A base nearer or farther than planned (the map's furniture is off, the base off
+            # its stop) can put the stop out of reach: look from a little farther or nearer
+            # rather than leave a row unseen (the matcher works at 0.28-0.45 m).
+            for dd in (d, *(d + k for k in cfg.distance_fallbacks_m)):
+                cam_xy = np.asarray(aim) + to_sh * (dd / cos_t)
+                sol = solve_point(geom, (cam_xy[0], cam_xy[1], z), cam_x, prefer=q)
+                if sol is not None:
+                    break
             if sol is None:
                 continue
             q = sol

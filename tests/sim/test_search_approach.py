@@ -74,11 +74,13 @@ def _in_true_base(robot: MujocoRobot, p: npt.NDArray[np.float64]) -> npt.NDArray
 def test_search_then_approach_from_an_off_stop(office: World, off: tuple[float, float, float]
                                                ) -> None:
     robot = MujocoRobot(office, seed=3, faults=FaultPlan())
-    entry = target_entry(office)
+    gap = robot.faults.appearance  # on: the template a photo, the camera off, the map off
+    entry = target_entry(office, gap, 3)
+    told = known_map(office, gap, 3)
     target_shelf = office.target_shelf()
     found: dict[str, bool] = {}
     search: Search | None = None
-    for shelf in known_map(office).shelves:
+    for shelf in told.shelves:
         _stand_off(robot, shelf, off)
         q0 = tuple(float(v) for v in _true_arm(robot))
         s = _search(robot, shelf, entry)
@@ -93,7 +95,7 @@ def test_search_then_approach_from_an_off_stop(office: World, off: tuple[float, 
             assert float(np.linalg.norm(err)) < 0.01, err
             search = s
             target_stop = shelf
-    assert found == {s.name: s.name == target_shelf for s in known_map(office).shelves}
+    assert found == {s.name: s.name == target_shelf for s in told.shelves}
     # APPROACH from where SEARCH left the robot on the target's shelf.
     assert search is not None
     _stand_off(robot, target_stop, off)

@@ -1,4 +1,6 @@
-"""Detection acceptance on rendered hand-camera views (issue 6, "Must show").
+"""Detection acceptance on rendered hand-camera views (issue 6, "Must show"; issue 16: with
+the appearance gap — the template a photo of the spine, sensor noise, exposure, motion blur,
+calibration error — which ``sim.view_generator`` puts in by default).
 
 Views come from ``sim.view_generator``: real MuJoCo renders of the 640×480 hand camera with
 the base off its stop by up to 5 cm / 5°, 0.28–0.45 m from the spines, lighting varied,
@@ -19,7 +21,7 @@ from primitives.vision.detection import HAND_CAMERA_CONFIG, Matcher
 from primitives.vision.template_match import Image
 from sim.view_generator import generate_views
 
-SUITES = {200: 6, 40: 106}  # views -> seed
+SUITES = {200: 6, 60: 206, 40: 106}  # views -> seed
 
 
 def _matcher(template: Image, size: tuple[float, float]) -> Matcher:
@@ -27,6 +29,7 @@ def _matcher(template: Image, size: tuple[float, float]) -> Matcher:
 
 
 @pytest.fixture(scope="module", params=[pytest.param(40, id="40-views"),
+                                        pytest.param(60, id="60-views", marks=pytest.mark.slow),
                                         pytest.param(200, id="200-views", marks=pytest.mark.slow)])
 def suite(request: pytest.FixtureRequest) -> tuple[list[LabelledView], BenchmarkResult]:
     n = int(request.param)
@@ -50,6 +53,21 @@ def test_suite_is_what_it_claims(suite: tuple[list[LabelledView], BenchmarkResul
                  if t.startswith("distance:")]
     assert min(distances) >= 0.28 and max(distances) <= 0.45
     assert max(distances) - min(distances) > 0.1
+
+
+def test_views_carry_the_appearance_gap(suite: tuple[list[LabelledView], BenchmarkResult]
+                                        ) -> None:
+    """The templates are photos, not the texture; some views were taken while moving."""
+    import cv2
+
+    from sim.known_map import target_entry
+    from sim.world_loader import DEFAULT_WORLD, load_world
+
+    views, _ = suite
+    texture = cv2.cvtColor(target_entry(load_world(DEFAULT_WORLD)).image, cv2.COLOR_RGB2BGR)
+    assert not any(np.array_equal(v.template, texture) for v in views)
+    assert len({v.template.tobytes() for v in views[:5]}) == 5  # a photo per view
+    assert sum("moving" in v.tags for v in views) >= 0.15 * len(views)
 
 
 def test_precision_at_least_99_percent(suite: tuple[list[LabelledView], BenchmarkResult]
