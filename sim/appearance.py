@@ -11,7 +11,8 @@ default); the functions here apply it, every random draw from an explicit genera
   frame (``sim.MujocoRobot.camera_image``).
 - :class:`Lighting` — the room's lights brighter or dimmer and tinted, once per run.
 - :class:`Calibration` — the primitives' camera model is not the renderer's: focal length and
-  principal point off (both cameras), the hand camera mounted off its nominal place
+  principal point off (the hand camera; the base camera on request), the hand camera
+  mounted off its nominal place
   (:func:`draw_calibration`; the robot description keeps the nominal values).
 - :class:`MapError` — the known map's furniture (shelves, desk, known obstacles) off its true
   pose (:func:`perturb_furniture`, used by ``sim.known_map``).
@@ -95,13 +96,16 @@ class Lighting:
 @dataclass(frozen=True, slots=True)
 class Calibration:
     """Largest calibration errors (each drawn uniformly within ±): focal length relative
-    ``focal``, principal point ``principal_px`` on each axis (both cameras); the hand camera's
-    mount ``hand_eye_m`` on each axis and ``hand_eye_deg`` about each axis."""
+    ``focal``, principal point ``principal_px`` on each axis (the hand camera; the base camera
+    too with ``base_camera``); the hand camera's mount ``hand_eye_m`` on each axis and
+    ``hand_eye_deg`` about each axis. ``base_camera`` is off by default: MOVE_TO's
+    single-marker landmark fix is not robust to it (docs/simulation.md)."""
 
     focal: float = 0.02
     principal_px: float = 3.0
     hand_eye_m: float = 0.003
     hand_eye_deg: float = 1.0
+    base_camera: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -128,7 +132,7 @@ class AppearanceGap:
     def none() -> AppearanceGap:
         return AppearanceGap(TemplatePhoto(0.0, 0.0, 0.0, 0.0, 0.0, 0),
                              CameraNoise(0.0, 0.0, 0.0, 0.0), Lighting(0.0, 0.0),
-                             Calibration(0.0, 0.0, 0.0, 0.0), MapError(0.0, 0.0))
+                             Calibration(0.0, 0.0, 0.0, 0.0, False), MapError(0.0, 0.0))
 
 
 def appearance_from_json(data: Any) -> AppearanceGap:
@@ -280,11 +284,14 @@ class CalibrationDraw:
 
 
 def draw_calibration(cal: Calibration, rng: np.random.Generator) -> CalibrationDraw:
-    """Draw one robot's calibration errors (hand camera first, then base)."""
+    """Draw one robot's calibration errors (hand camera first, then base; the base camera's
+    are drawn, and used only with ``cal.base_camera``, so that switch moves no other draw)."""
     focal, shift = {}, {}
     for cam in ("hand", "base"):
         focal[cam] = 1.0 + _u(rng, cal.focal)
         shift[cam] = (_u(rng, cal.principal_px), _u(rng, cal.principal_px))
+    if not cal.base_camera:
+        focal["base"], shift["base"] = 1.0, (0.0, 0.0)
     t = tuple(_u(rng, cal.hand_eye_m) for _ in range(3))
     r = tuple(math.radians(_u(rng, cal.hand_eye_deg)) for _ in range(3))
     return CalibrationDraw(focal, shift, (t[0], t[1], t[2]), (r[0], r[1], r[2]))

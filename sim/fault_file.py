@@ -18,7 +18,8 @@ plus the forced primitive failures of :mod:`sim.injection`. The file is YAML::
                  jpeg_quality: 75}
       camera: {read: 2, shot: 0.04, exposure: 0.1, shutter_s: 0.01, blur_depth_m: 0.4}
       lighting: {intensity: 0.3, tint: 0.03}
-      calibration: {focal: 0.02, principal_px: 3, hand_eye_m: 0.003, hand_eye_deg: 1}
+      calibration: {focal: 0.02, principal_px: 3, hand_eye_m: 0.003, hand_eye_deg: 1,
+                    base_camera: false}
       map: {position_m: 0.03, yaw_deg: 2}
 
 Every field is optional; unknown fields and bad values are located :class:`SpecError`\\ s
@@ -138,7 +139,8 @@ def _appearance(top: Fields) -> AppearanceGap:
         ca.num("focal", d.calibration.focal, 0.0, 0.2),
         ca.num("principal_px", d.calibration.principal_px, 0.0, 50.0),
         ca.num("hand_eye_m", d.calibration.hand_eye_m, 0.0, 0.05),
-        ca.num("hand_eye_deg", d.calibration.hand_eye_deg, 0.0, 10.0))
+        ca.num("hand_eye_deg", d.calibration.hand_eye_deg, 0.0, 10.0),
+        ca.flag("base_camera", d.calibration.base_camera))
     mp = _section(a, "map")
     map_error = off.map if mp is None else MapError(
         mp.num("position_m", d.map.position_m, 0.0, 0.5), mp.num("yaw_deg", d.map.yaw_deg, 0.0, 20.0))

@@ -73,6 +73,19 @@ def test_motion_blur_follows_the_camera_motion() -> None:
     assert abs(abs(pan[0]) - 433 * 0.2 * 0.01) < 1e-9 and abs(pan[1]) < 1e-9
 
 
+def test_calibration_draws_the_base_camera_only_on_request() -> None:
+    from sim.appearance import Calibration, draw_calibration
+
+    off = draw_calibration(Calibration(), np.random.default_rng(2))
+    on = draw_calibration(Calibration(base_camera=True), np.random.default_rng(2))
+    assert off.focal_scale["base"] == 1.0 and off.principal_shift["base"] == (0.0, 0.0)
+    assert on.focal_scale["base"] != 1.0 and on.hand_eye_rotvec == off.hand_eye_rotvec
+    assert on.focal_scale["hand"] == off.focal_scale["hand"] != 1.0
+    assert abs(off.focal_scale["hand"] - 1.0) <= 0.02
+    assert all(abs(v) <= 0.003 for v in off.hand_eye_shift)
+    assert all(abs(v) <= math.radians(1.0) for v in off.hand_eye_rotvec)
+
+
 def test_catalogue_photo_is_not_the_texture() -> None:
     world = load_world(DEFAULT_WORLD)
     book = world.book(world.target)
@@ -138,6 +151,7 @@ def test_fault_file_appearance_fields() -> None:
      "appearance.template.jpeg_quality: expected an integer"),
     ("appearance:\n  calibration: {hand_eye_deg: -1}\n", "must be >= 0"),
     ("appearance: 3\n", "appearance: expected a mapping"),
+    ("appearance:\n  calibration: {base_camera: 1}\n", "base_camera: expected true or false"),
 ])
 def test_bad_appearance_values_are_located(text: str, message: str) -> None:
     with pytest.raises(SpecError) as err:
