@@ -8,6 +8,11 @@ Odometry is integrated at the encoder rate (every ``ENCODER_PERIOD`` s of simula
 simulated wheel encoders: the wheel-angle increments that the base's true motion over the
 period implies, inflated by each wheel's slip and perturbed by encoder noise, fed through the
 mecanum forward kinematics. It is never set from the simulator's base pose.
+
+Camera frames come through the appearance gap (``FaultPlan.appearance``, ``sim.appearance``):
+the renderer draws the *true* camera (focal length, principal point and, for the hand camera,
+the mount off by the run's drawn calibration error) and the sensor model adds motion blur,
+exposure, shot and read noise; ``CameraImage.fovy_deg`` and the description stay nominal.
 """
 
 from __future__ import annotations
@@ -269,7 +274,6 @@ class MujocoRobot:
             renderer.close()
         self._renderers.clear()
 
-    # ----------------------------------------------------------------------- internals
     def draw_appearance(self, rng: np.random.Generator,
                         camera_rng: np.random.Generator | None = None) -> CalibrationDraw:
         """Draw lighting and calibration errors from ``rng`` and put them into the model, from
@@ -308,6 +312,7 @@ class MujocoRobot:
         self.calibration = cal
         return cal
 
+    # ----------------------------------------------------------------------- internals
     def _sensor(self, camera: CameraName, name: str,
                 img: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
         """The appearance gap on a rendered frame: principal-point error, motion blur while
