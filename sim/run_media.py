@@ -188,7 +188,8 @@ def write_run_media(sm: SimMission, out_dir: Path, *, marks: Sequence[StepMark] 
     if sm.looks and target:
         from sim.known_map import catalogue_entry
 
-        entry = catalogue_entry(sm.world, target)
+        # what SEARCH matched against: with the appearance gap a photo, not the texture
+        entry = catalogue_entry(sm.world, target, sm.robot.faults.appearance, sm.robot.seed)
         if cv2.imwrite(str(out_dir / "template.png"),
                        cv2.cvtColor(np.ascontiguousarray(entry.image), cv2.COLOR_RGB2BGR)):
             frames.append((f"the template: catalogue image of {target}", "template.png"))
