@@ -38,7 +38,8 @@ def _cmd_recheck(args: argparse.Namespace) -> int:
         if t.skipped:
             print(f"  SKIPPED {t.solver}: {t.skipped}")
         else:
-            print(f"  {t.solver}: {t.unsat} of {result.scripts} scripts unsat")
+            print(f"  {t.solver}: {t.unsat} of {result.checks} checks unsat "
+                  f"({result.scripts} scripts)")
     for p in result.problems:
         print(f"  REJECTED {p}")
     verdict = "ACCEPTED" if result.accepted else "REJECTED"

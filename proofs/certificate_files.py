@@ -27,9 +27,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import z3
-
-from proofs.verdict import CheckReport, Status
+from proofs.certificate_assembly import CLAIM_MARK, Assembler, claim_is_term, read_claims
+from proofs.certificate_solvers import Job, run_batch
+from proofs.obligations import NO_STUCK, REACHABLE, TERMINATION
+from proofs.verdict import CheckReport, Status, Verdict
 from spec.expr import render
 from spec.model import Contract, Mission
 
@@ -79,25 +80,72 @@ def _safe(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in name)
 
 
+def _certified(v: Verdict) -> bool:
+    """Verdicts whose certificate is a proof: PROVED ones, and an unreachable GOAL."""
+    return v.certificate is not None and (
+        v.status is Status.PROVED or (v.status is Status.REFUTED and v.obligation == REACHABLE))
+
+
+def _header(mission: Mission, digest: str, obligation: str, kind: str) -> str:
+    return (f"; aprim certificate: mission {mission.name} {digest}\n"
+            f"; obligation {obligation} ({kind}), stand-alone: the mission's transition "
+            "relation, the invariant claimed, and checks that must all answer unsat")
+
+
+def _claims(report: CheckReport, v: Verdict) -> dict[int, str]:
+    """The invariant ``v``'s proof rests on (termination: no-stuck's, the states it visits)."""
+    source = v
+    if v.obligation == TERMINATION:
+        source = next((w for w in report.verdicts if w.obligation == NO_STUCK), v)
+    cert = source.certificate
+    return dict(cert.invariant) if cert is not None else {}
+
+
+def _ranks(v: Verdict) -> dict[int, str]:
+    return dict(v.certificate.ranking) if v.certificate is not None else {}
+
+
 def certificate_files(report: CheckReport) -> dict[str, str]:
-    """File name -> text of every certificate script and of the manifest, for ``--out``."""
+    """File name -> text of every certificate script and of the manifest, for ``--out``.
+
+    A state obligation (no-stuck, termination, goal, an invariant, an unreachable GOAL) gets
+    one stand-alone script ``certificate-<obligation>.smt2`` (:mod:`proofs.certificate_assembly`);
+    what it leaves to the engine (a temporal property; a termination argument over values)
+    keeps the engine's own scripts, ``certificate-<obligation>-<i>.smt2``, marked so in the
+    manifest."""
     digest = mission_digest(report.mission)
     files: dict[str, str] = {}
     obligations: dict[str, Any] = {}
+    assembler: Assembler | None = None
     for v in report.verdicts:
         entry: dict[str, Any] = {"status": v.status.value}
-        if v.certificate is not None:
+        if v.certificate is not None and _certified(v):
             scripts = []
-            n = len(v.certificate.smtlib)
-            for i, body in enumerate(v.certificate.smtlib):
-                name = f"certificate-{_safe(v.obligation)}-{i}.smt2"
-                text = (f"; aprim certificate: mission {report.mission.name} {digest}\n"
-                        f"; obligation {v.obligation}, script {i + 1} of {n}: must be unsat\n"
-                        + body)
-                files[name] = text
-                scripts.append({"file": name, "sha256": _sha(text)})
+            gaps: tuple[str, ...] = ("no stand-alone form: the engine's scripts only",)
+            if v.certificate.kind == "inductive-invariant" or v.obligation == TERMINATION \
+                    or v.certificate.kind == "vacuous":
+                assembler = assembler or Assembler(report.mission)
+                alone = assembler.script(v.obligation, _claims(report, v),
+                                         _header(report.mission, digest, v.obligation,
+                                                 v.certificate.kind), _ranks(v))
+                if alone is not None:
+                    name = f"certificate-{_safe(v.obligation)}.smt2"
+                    files[name] = alone.text
+                    scripts.append({"file": name, "sha256": _sha(alone.text),
+                                    "checks": len(alone.labels), "standalone": True})
+                    gaps = alone.gaps
+            if gaps:
+                n = len(v.certificate.smtlib)
+                for i, body in enumerate(v.certificate.smtlib):
+                    name = f"certificate-{_safe(v.obligation)}-{i}.smt2"
+                    text = (f"; aprim certificate: mission {report.mission.name} {digest}\n"
+                            f"; obligation {v.obligation}, engine script {i + 1} of {n}: "
+                            "must be unsat\n" + body)
+                    files[name] = text
+                    scripts.append({"file": name, "sha256": _sha(text), "checks": 1,
+                                    "standalone": False})
             entry.update(kind=v.certificate.kind, notes=list(v.certificate.notes),
-                         scripts=scripts)
+                         standalone=not gaps, gaps=list(gaps), scripts=scripts)
         obligations[v.obligation] = entry
     manifest = {"format": _FORMAT, "mission": report.mission.name, "digest": digest,
                 "source": report.mission.source, "obligations": obligations}
@@ -124,21 +172,10 @@ class RecheckResult:
     scripts: int
     tallies: tuple[SolverTally, ...]
     seconds: float
+    checks: int = 0  # check-sat commands over every script
 
     def exit_code(self) -> int:
         return 0 if self.accepted else 1
-
-
-def _z3_answer(text: str, timeout: float) -> str:
-    ctx = z3.Context()
-    solver = z3.Solver(ctx=ctx)
-    solver.set("random_seed", 0)
-    solver.set("timeout", int(timeout * 1000))
-    try:
-        solver.from_string(text)
-    except z3.Z3Exception as exc:
-        return f"error: {exc}"
-    return str(solver.check())
 
 
 def recheck_dir(out: Path, mission: Mission, *, solvers: Sequence[str] = ("z3", "cvc5"),
@@ -164,18 +201,20 @@ def recheck_dir(out: Path, mission: Mission, *, solvers: Sequence[str] = ("z3", 
     if not isinstance(obligations, dict) or not obligations:
         problems.append("the manifest lists no obligations")
         obligations = {}
-    texts: list[tuple[str, str]] = []
+    assembler = Assembler(mission)
+    prelude = "(set-logic ALL)\n" + assembler.rel.prelude()
+    jobs: list[Job] = []
     for name, entry in sorted(obligations.items()):
-        if not isinstance(entry, dict) or entry.get("status") != Status.PROVED.value:
-            continue
-        if "kind" not in entry:
+        if not isinstance(entry, dict) or "kind" not in entry:
             continue  # proved without a certificate (well-formed, a witness, nothing to check)
+        if entry.get("status") not in (Status.PROVED.value, Status.REFUTED.value):
+            continue
         scripts = entry.get("scripts")
         if not isinstance(scripts, list) or not scripts:
             problems.append(f"{name}: the certificate is empty (no script to re-check)")
             continue
         for item in scripts:
-            file = Path(out) / str(item.get("file", ""))
+            file = Path(out) / str(item.get("file", "")) if isinstance(item, dict) else Path(out)
             try:
                 text = file.read_text()
             except OSError:
@@ -185,28 +224,54 @@ def recheck_dir(out: Path, mission: Mission, *, solvers: Sequence[str] = ("z3", 
                 problems.append(f"{name}: script {file.name} was changed after it was written")
             if want not in text.split("\n", 1)[0]:
                 problems.append(f"{name}: script {file.name} does not name this mission")
-            texts.append((file.name, text))
-    if not texts and not problems:
+                continue
+            if item.get("standalone"):
+                job = _standalone_job(assembler, name, str(entry.get("kind")), want, file.name,
+                                      text, mission, problems)
+                if job is not None:
+                    jobs.append(job)
+            else:
+                jobs.append(Job(file.name, text, ("the script",), shared=False))
+    if not jobs and not problems:
         problems.append("no certificate script to re-check")
     tallies = []
+    checks = sum(len(j.labels) for j in jobs)
     for solver in solvers:
-        tallies.append(_run_solver(solver, texts, timeout))
+        if solver == "cvc5":
+            from proofs.crosscheck import cvc5_available
+
+            if not cvc5_available():
+                tallies.append(SolverTally("cvc5", 0,
+                                           skipped="the Python package 'cvc5' is not installed"))
+                continue
+        bad = run_batch(solver, prelude, jobs, timeout)
+        failed = tuple((f"{file} ({label})", answer) for file, label, answer in bad)
+        tallies.append(SolverTally(solver, checks - len(failed), failed))
     for t in tallies:
         problems += [f"{t.solver}: {file} answered {answer}" for file, answer in t.failed]
-    return RecheckResult(not problems, tuple(problems), len(texts), tuple(tallies),
-                         time.perf_counter() - t0)
+    return RecheckResult(not problems, tuple(problems), len(jobs), tuple(tallies),
+                         time.perf_counter() - t0, checks)
 
 
-def _run_solver(solver: str, texts: Sequence[tuple[str, str]], timeout: float) -> SolverTally:
-    if solver == "z3":
-        answers = [(f, _z3_answer(t, timeout)) for f, t in texts]
-    elif solver == "cvc5":
-        from proofs.crosscheck import cvc5_available, cvc5_check_script
-
-        if not cvc5_available():
-            return SolverTally("cvc5", 0, skipped="the Python package 'cvc5' is not installed")
-        answers = [(f, cvc5_check_script(t, timeout=timeout)) for f, t in texts]
-    else:
-        raise ValueError(f"unknown solver {solver!r} (expected z3 or cvc5)")
-    failed = tuple((f, a) for f, a in answers if a != "unsat")
-    return SolverTally(solver, len(answers) - len(failed), failed)
+def _standalone_job(assembler: Assembler, obligation: str, kind: str, digest: str, file: str,
+                    text: str, mission: Mission, problems: list[str]) -> Job | None:
+    """The script regenerated from its own claim must be the script: else it was edited
+    outside the claim (or is another relation's); the claim itself is judged by the solvers."""
+    got = read_claims(text)
+    if got is None:
+        problems.append(f"{obligation}: script {file} has no readable invariant claim")
+        return None
+    claims, ranks = got
+    for row, claim in list(claims.items()) + list(ranks.items()):
+        if not claim_is_term(claim) or not mission.has_row(row):
+            problems.append(f"{obligation}: script {file}: the claim for row {row} is not "
+                            "one SMT-LIB2 term of this mission")
+            return None
+    again = assembler.script(obligation, claims, _header(mission, digest, obligation, kind),
+                             ranks)
+    if again is None or again.text != text:
+        problems.append(f"{obligation}: script {file} is not this mission's transition "
+                        "relation and checks around its claim (edited outside the claim?)")
+        return None
+    body = text.split(CLAIM_MARK, 1)[1]
+    return Job(file, CLAIM_MARK + body, again.labels)

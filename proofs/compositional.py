@@ -128,7 +128,8 @@ class ValueChecker:
         return Certificate("inductive-invariant", scripts, (
             f"{title}: one invariant per row, the values the counter-free abstraction reaches "
             "(budgets abstracted away; rows not listed are unreachable, Inv = false); each "
-            "script is init => Inv, Inv and step => Inv', or Inv => property, negated",))
+            "script is init => Inv, Inv and step => Inv', or Inv => property, negated",),
+            invariant=self.certs.claims())
 
     def reach(self, rows: Sequence[Row]) -> SafetyResult:
         """Is some state at ``rows`` reachable? holds=True with a shortest witness."""

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import z3
 
 from proofs.bmc import follow_rows, row_path, shortest_path
+from proofs.certificate_assembly import claims_from_horn
 from proofs.certificates import scripts_for, vacuous_script
 from proofs.chc import ChcResult, solve, verification_conditions
 from proofs.encoding import Encoding
@@ -257,7 +258,10 @@ class SafetyChecker:
         mode = "exact budget counters" if hs.exact else "budgets abstracted away"
         return Certificate("inductive-invariant", scripts,
                            (f"{title}: one invariant per row ({mode}); each script is "
-                            "init => Inv, Inv and step => Inv', or Inv => property, negated",))
+                            "init => Inv, Inv and step => Inv', or Inv => property, negated",),
+                           invariant=claims_from_horn(self.enc.names, hs.counters,
+                                                      result.interpretation, self.enc.ctx,
+                                                      self.enc.sorts()))
 
 
 def goal_rows(mission: Mission) -> list[Row]:

@@ -75,6 +75,7 @@ class ValueCertificates:
         self._inductive: tuple[str, ...] | None = None
         self._cubes: dict[int, list[Cube]] = {}
         self._order = {r.id: k for k, r in enumerate(mission.rows)}
+        self._ranks: dict[int, str] = {}
 
     def inv(self, row: int, nxt: bool = False) -> str:
         """``Inv_row`` over the current (or next) state."""
@@ -102,6 +103,14 @@ class ValueCertificates:
                         allowed, key=self.domains[i].index)]))
             disjuncts.append(conj(parts))
         return disj(disjuncts)
+
+    def claims(self) -> tuple[tuple[int, str], ...]:
+        """``Inv_row`` of every row, for a stand-alone certificate (unreached rows: false)."""
+        return tuple((r.id, self.inv(r.id)) for r in self.mission.rows)
+
+    def ranking_claims(self) -> tuple[tuple[int, str], ...]:
+        """The ranks :meth:`ranking` was given, per row, as Int terms over the variables."""
+        return tuple(sorted(self._ranks.items()))
 
     def effect(self, row: int, outcome: Outcome) -> str:
         key = (row, outcome)
@@ -157,6 +166,9 @@ class ValueCertificates:
             tuple[Value, ...], int]]) -> tuple[str, ...]:
         """The rank decreases along every edge of ``edges`` between reachable values."""
         items = []
+        for row, ranks in rank.items():
+            if ranks:
+                self._ranks[row] = self._rank(ranks, False)
         for e in edges:
             assert e.dst is not None
             if not self.sets.get(e.src) or not self.sets.get(e.dst):

@@ -82,6 +82,13 @@ class Certificate:
     kind: str
     smtlib: tuple[str, ...]
     notes: tuple[str, ...] = ()
+    #: The invariant the proof rests on, per row: an SMT-LIB2 term over the variables (by
+    #: name) and the spent budgets of the row's SCC (``spent@<row>``); a stand-alone
+    #: certificate (:mod:`proofs.certificate_assembly`) is built from it. Empty: none handed out.
+    invariant: tuple[tuple[int, str], ...] = ()
+    #: For termination: a ranking per row of a cycle the budgets do not cut, an SMT-LIB2 Int
+    #: term over the variables that decreases along the cycle's edges between reachable states.
+    ranking: tuple[tuple[int, str], ...] = ()
 
 
 @dataclass(frozen=True, slots=True)

@@ -271,7 +271,8 @@ def _termination(mission: Mission, graph: RowGraph, safety: SafetyChecker,
         notes.append("the suffix graph has no reachable cycle")
     if not scripts:
         scripts.append(vacuous_script("termination"))
-    cert = Certificate("termination", tuple(scripts), tuple(notes))
+    cert = Certificate("termination", tuple(scripts), tuple(notes),
+                       ranking=vc.certs.ranking_claims() if vc is not None else ())
     return ob.verdict(mission, ob.TERMINATION, ENGINE, Status.PROVED,
                       "every run ends in GOAL or GIVEUP", clock.elapsed(), certificate=cert)
 
