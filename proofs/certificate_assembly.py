@@ -25,6 +25,7 @@ is judged by the solvers.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -45,6 +46,7 @@ CLAIM_MARK = "; ---- the claim: one invariant per row (Inv_r) ----"
 CHECK_MARK = "; ---- the checks: each must answer unsat ----"
 _INV = "(define-fun |inv "
 _RANK = "(define-fun |rank "
+_SPENT = re.compile(r"spent@(\d+)")
 
 
 @dataclass(frozen=True, slots=True)
@@ -128,6 +130,11 @@ def read_claims(text: str) -> tuple[dict[int, str], dict[int, str]] | None:
     return inv, rank
 
 
+def _mentioned(claim: str) -> set[int]:
+    """The budgets a claim names (``spent@<row>``)."""
+    return {int(n) for n in _SPENT.findall(claim)}
+
+
 class Assembler:
     """Builds stand-alone problems for one mission (the relation is built once, shared)."""
 
@@ -142,6 +149,7 @@ class Assembler:
         self.members = {k: sorted(comp) for k, comp in enumerate(comps)}
         self.budgets = {k: [b for b in comp_rows if mission.row(b).retries is not None]
                         for k, comp_rows in self.members.items()}
+        self._carried: dict[int, list[int]] = {}
 
     # ------------------------------------------------------------ the SCC structure
 
@@ -149,27 +157,32 @@ class Assembler:
         """The budgeted rows of ``row``'s SCC (the budgets its state carries)."""
         return self.budgets[self.level[row]]
 
+    def carried(self, row: int) -> list[int]:
+        """The budgets ``Inv_row`` takes: those of the row's SCC that its claim mentions."""
+        return self._carried.get(row, [])
+
     def inv_params(self, row: int) -> str:
         rel = self.rel
-        parts = [rel.params()] + [f"({rel.spent[b]} Int)" for b in self.local(row)]
+        parts = [rel.params()] + [f"({rel.spent[b]} Int)" for b in self.carried(row)]
         return " ".join(p for p in parts if p)
 
     def inv_call(self, row: int, nxt: bool, after: Mapping[int, str] | None = None) -> str:
         rel = self.rel
         names = list(rel.nxt if nxt else rel.cur)
-        names += [(after or {}).get(b, rel.spent[b]) for b in self.local(row)]
+        names += [(after or {}).get(b, rel.spent[b]) for b in self.carried(row)]
         return rel.call(quote(f"inv {row}"), " ".join(names))
 
-    def bounds(self, row: int, terms: Mapping[int, str] | None = None) -> str:
-        """``S_row``: every budget of the row's SCC spent between 0 and its retries."""
-        parts = []
-        for b in self.local(row):
-            t = (terms or {}).get(b, self.rel.spent[b])
-            parts.append(f"(<= 0 {t} {self.mission.row(b).retries})")
-        return _and(parts)
+    def bound(self, row: int, term: str | None = None) -> str:
+        """``S_row``: a budgeted row's own budget is spent between 0 and its retries (every
+        other move leaves it as it is, see :meth:`after`: this is its whole invariant)."""
+        retries = self.mission.row(row).retries
+        if retries is None:
+            return "true"
+        return f"(<= 0 {term or self.rel.spent[row]} {retries})"
 
     def after(self, move: Move) -> dict[int, str]:
-        """The target's budget terms after ``move``: kept in the SCC, 0 on entering one."""
+        """Budget terms after ``move`` (of the target's SCC and the moving row): kept within
+        an SCC, one more on a retry, 0 on entering another SCC (it was never visited)."""
         rel = self.rel
         if self.level[move.target] != self.level[move.row]:
             return {b: "0" for b in self.local(move.target)}
@@ -233,6 +246,8 @@ class Assembler:
             return None
         m, rel = self.mission, self.rel
         inv = {r.id: claims.get(r.id, "true") for r in m.rows}
+        self._carried = {r.id: [b for b in self.local(r.id) if b in _mentioned(inv[r.id])]
+                         for r in m.rows}
         lines = [header, "(set-logic ALL)", rel.prelude().rstrip("\n"), CLAIM_MARK]
         for r in m.rows:
             lines.append(f"{_INV}{r.id}| ({self.inv_params(r.id)}) Bool {inv[r.id]})")
@@ -243,7 +258,7 @@ class Assembler:
         checks: list[tuple[str, list[str]]] = []
         start = m.start.id
         checks.append(("init => S and Inv at START",
-                       [f"(and init (not {_and([self.bounds(start), self.inv_call(start, False)])}))"]))
+                       [f"(and init (not {_and([self.bound(start), self.inv_call(start, False)])}))"]))
         self._per_row(checks, "Inv is inductive", self._inductive(inv))
         self._per_row(checks, f"Inv => not bad ({obligation})",
                       [(r, f"(and dom {self._here(r)} {f})") for r, f in bad.items()
@@ -263,7 +278,7 @@ class Assembler:
         return Standalone("\n".join(lines) + "\n", tuple(labels), gaps)
 
     def _here(self, row: int) -> str:
-        return _and([self.bounds(row), self.inv_call(row, False)])
+        return _and([self.bound(row), self.inv_call(row, False)])
 
     def _inductive(self, inv: Mapping[int, str]) -> list[tuple[int, str]]:
         out = []
@@ -272,8 +287,9 @@ class Assembler:
                 continue
             for mv in self.rel.moves.get(r.id, ()):
                 after = self.after(mv)
-                there = _and([self.bounds(mv.target, after),
-                              self.inv_call(mv.target, True, after)])
+                own = self.bound(r.id, f"(+ {self.rel.spent[r.id]} 1)") \
+                    if mv.budget == "retry" else "true"
+                there = _and([own, self.inv_call(mv.target, True, after)])
                 out.append((r.id, f"(and dom {self._here(r.id)} {mv.name} (not {there}))"))
         return out
 
@@ -294,8 +310,8 @@ class Assembler:
                     down = "false"
                 else:
                     after = self.after(mv)
-                    left = self._left(r.id, None)
-                    left2 = self._left(r.id, after)
+                    left = self._left(mv, None)
+                    left2 = self._left(mv, after)
                     if inv.get(mv.target, "true") == "false":
                         continue  # the target is never reached: inductiveness says so
                     if pos[mv.target] > pos[r.id]:
@@ -311,13 +327,16 @@ class Assembler:
                 out.append((r.id, f"(and dom {self._here(r.id)} {mv.name} (not {down}))"))
         return out
 
-    def _left(self, row: int, terms: Mapping[int, str] | None) -> str:
-        bs = self.local(row)
-        if not bs:
+    def _left(self, mv: Move, after: Mapping[int, str] | None) -> str:
+        """The budget the SCC has left, sum of retries - spent over its budgeted rows; every
+        term but the moving row's is the same before and after (:meth:`after`), so the
+        comparison is printed over that term alone (the others cancel)."""
+        if mv.budget != "retry":
             return "0"
-        parts = [f"(- {self.mission.row(b).retries} {(terms or {}).get(b, self.rel.spent[b])})"
-                 for b in bs]
-        return parts[0] if len(parts) == 1 else "(+ " + " ".join(parts) + ")"
+        spent = self.rel.spent[mv.row]
+        if after is not None:
+            spent = f"(+ {spent} 1)"
+        return f"(- {self.mission.row(mv.row).retries} {spent})"
 
     def _per_row(self, checks: list[tuple[str, list[str]]], title: str,
                  items: Sequence[tuple[int, str]]) -> None:
