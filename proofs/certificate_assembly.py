@@ -37,13 +37,16 @@ from proofs.structure import strongly_connected
 from proofs.transition_relation import Move, TransitionRelation, quote
 from spec.model import Mission, RowKind
 
-__all__ = ["CHECKS_PER_SCRIPT", "CLAIM_MARK", "Assembler", "Standalone", "claim_is_term",
+__all__ = ["CHECKS_PER_SCRIPT", "CHECK_MARK", "CHUNK_MARK", "Assembler", "Standalone", "claim_is_term",
            "claims_from_horn", "read_claims"]
 
 #: Rows whose checks share one ``check-sat`` (a disjunction): fewer solver calls.
 CHECKS_PER_SCRIPT = 40
-CLAIM_MARK = "; ---- the claim: one invariant per row (Inv_r) ----"
-CHECK_MARK = "; ---- the checks: each must answer unsat ----"
+#: Ends the prelude shared by every script of a mission; each chunk of rows after it is a
+#: scope with its rows' relation, the claims (``|inv r|``, ``|rank r|``) and checks.
+CHECK_MARK = "; ---- chunks of rows: relation, claim and checks; each check must answer unsat"
+#: Opens each chunk's scope.
+CHUNK_MARK = "; ---- chunk: "
 _INV = "(define-fun |inv "
 _RANK = "(define-fun |rank "
 _SPENT = re.compile(r"spent@(\d+)")
@@ -107,26 +110,24 @@ def claims_from_horn(enc_names: Sequence[str], counters: Mapping[int, Sequence[i
 
 def read_claims(text: str) -> tuple[dict[int, str], dict[int, str]] | None:
     """The invariant and ranking claims of a script written by :meth:`Assembler.script`
-    (None when that part of the script is malformed)."""
-    if CLAIM_MARK not in text or CHECK_MARK not in text:
+    (None when one is malformed or a row's claim is stated twice differently)."""
+    if CHECK_MARK not in text:
         return None
-    part = text.split(CLAIM_MARK, 1)[1].split(CHECK_MARK, 1)[0]
     inv: dict[int, str] = {}
     rank: dict[int, str] = {}
-    for line in part.strip().splitlines():
+    for line in text.split(CHECK_MARK, 1)[1].splitlines():
         if line.startswith(_INV):
             prefix, sort, into = _INV, ") Bool ", inv
         elif line.startswith(_RANK):
             prefix, sort, into = _RANK, ") Int ", rank
         else:
-            return None
+            continue
         head, _, rest = line[len(prefix):].partition("| ")
         if not head.isdigit() or not rest.endswith(")"):
             return None
         _params, sep, body = rest.partition(sort)
-        if not sep:
+        if not sep or into.setdefault(int(head), body[:-1]) != body[:-1]:
             return None
-        into[int(head)] = body[:-1]
     return inv, rank
 
 
@@ -150,6 +151,7 @@ class Assembler:
         self.budgets = {k: [b for b in comp_rows if mission.row(b).retries is not None]
                         for k, comp_rows in self.members.items()}
         self._carried: dict[int, list[int]] = {}
+        self._order = {r.id: k for k, r in enumerate(mission.rows)}
 
     # ------------------------------------------------------------ the SCC structure
 
@@ -240,7 +242,11 @@ class Assembler:
     def script(self, obligation: str, claims: Mapping[int, str], header: str,
                ranks: Mapping[int, str] | None = None) -> Standalone | None:
         """The whole problem for ``obligation`` from ``claims`` (a row left out: true) and,
-        for termination, the value ``ranks`` of cycles no budget cuts."""
+        for termination, the value ``ranks`` of cycles no budget cuts.
+
+        Rows are taken in chunks of :data:`CHECKS_PER_SCRIPT`; each chunk is one scope
+        ``(push 1) ... (pop 1)`` holding its rows' relation, the claims of its rows and of
+        their successors, and its checks."""
         bad = self.bad(obligation)
         if bad is None:
             return None
@@ -248,41 +254,54 @@ class Assembler:
         inv = {r.id: claims.get(r.id, "true") for r in m.rows}
         self._carried = {r.id: [b for b in self.local(r.id) if b in _mentioned(inv[r.id])]
                          for r in m.rows}
-        lines = [header, "(set-logic ALL)", rel.prelude().rstrip("\n"), CLAIM_MARK]
-        for r in m.rows:
-            lines.append(f"{_INV}{r.id}| ({self.inv_params(r.id)}) Bool {inv[r.id]})")
         rank = dict(ranks or {}) if obligation == "termination" else {}
-        for row, term in sorted(rank.items()):
-            lines.append(f"{_RANK}{row}| ({self.rel.params()}) Int {term})")
-        lines.append(CHECK_MARK)
-        checks: list[tuple[str, list[str]]] = []
-        start = m.start.id
-        checks.append(("init => S and Inv at START",
-                       [f"(and init (not {_and([self.bound(start), self.inv_call(start, False)])}))"]))
-        self._per_row(checks, "Inv is inductive", self._inductive(inv))
-        self._per_row(checks, f"Inv => not bad ({obligation})",
-                      [(r, f"(and dom {self._here(r)} {f})") for r, f in bad.items()
-                       if f != "false" and inv[r] != "false"])
         gaps: tuple[str, ...] = ()
+        pos: dict[int, int] | None = None
         if obligation == "termination":
             pos, why = self.ranking(inv, rank)
-            if pos is None:
-                gaps = (why,)
-            else:
-                self._per_row(checks, "the ranking decreases", self._decrease(inv, pos, rank))
-        labels = []
-        for label, fs in checks:
-            labels.append(label)
-            lines += [f"; check {len(labels)}: {label}", "(push 1)",
-                      f"(assert {_or(fs)})", "(check-sat)", "(pop 1)"]
+            gaps = (why,) if pos is None else ()
+        lines = [header, "(set-logic ALL)", rel.prelude().rstrip("\n"), CHECK_MARK]
+        labels: list[str] = []
+        start = m.start.id
+        rows = list(m.rows)
+        for k in range(0, len(rows), CHECKS_PER_SCRIPT):
+            chunk = rows[k:k + CHECKS_PER_SCRIPT]
+            ids = [r.id for r in chunk]
+            span = f"rows {min(ids)}..{max(ids)}"
+            checks: list[tuple[str, list[str]]] = []
+            if start in ids:
+                here = _and([self.bound(start), self.inv_call(start, False)])
+                checks.append(("init => S and Inv at START", [f"(and init (not {here}))"]))
+            checks.append((f"Inv is inductive: {span}", self._inductive(inv, ids)))
+            checks.append((f"Inv => not bad ({obligation}): {span}",
+                           [f"(and dom {self._here(r)} {bad[r]})" for r in ids
+                            if r in bad and bad[r] != "false" and inv[r] != "false"]))
+            if pos is not None:
+                checks.append((f"the ranking decreases: {span}",
+                               self._decrease(inv, pos, rank, ids)))
+            checks = [(label, fs) for label, fs in checks if fs]
+            if not checks:
+                continue
+            near = sorted(set(ids) | {mv.target for r in ids for mv in rel.moves.get(r, ())},
+                          key=self._order.__getitem__)
+            lines += [f"{CHUNK_MARK}{span}", "(push 1)"]
+            lines += [d for r in ids if (d := rel.row_definitions(r))]
+            lines += [f"{_INV}{r}| ({self.inv_params(r)}) Bool {inv[r]})" for r in near]
+            lines += [f"{_RANK}{r}| ({rel.params()}) Int {rank[r]})" for r in near if r in rank]
+            for label, fs in checks:
+                labels.append(label)
+                lines += [f"; check {len(labels)}: {label}", "(push 1)",
+                          f"(assert {_or(fs)})", "(check-sat)", "(pop 1)"]
+            lines.append("(pop 1)")
         return Standalone("\n".join(lines) + "\n", tuple(labels), gaps)
 
     def _here(self, row: int) -> str:
         return _and([self.bound(row), self.inv_call(row, False)])
 
-    def _inductive(self, inv: Mapping[int, str]) -> list[tuple[int, str]]:
+    def _inductive(self, inv: Mapping[int, str], ids: Sequence[int]) -> list[str]:
         out = []
-        for r in self.mission.rows:
+        for rid in ids:
+            r = self.mission.row(rid)
             if inv[r.id] == "false":
                 continue
             for mv in self.rel.moves.get(r.id, ()):
@@ -290,15 +309,16 @@ class Assembler:
                 own = self.bound(r.id, f"(+ {self.rel.spent[r.id]} 1)") \
                     if mv.budget == "retry" else "true"
                 there = _and([own, self.inv_call(mv.target, True, after)])
-                out.append((r.id, f"(and dom {self._here(r.id)} {mv.name} (not {there}))"))
+                out.append(f"(and dom {self._here(r.id)} {mv.name} (not {there}))")
         return out
 
     def _decrease(self, inv: Mapping[int, str], pos: Mapping[int, int],
-                  rank: Mapping[int, str]) -> list[tuple[int, str]]:
+                  rank: Mapping[int, str], ids: Sequence[int]) -> list[str]:
         """Lexicographic (SCC level up, budget left in the SCC down, position in the SCC's
         budget-free condensation up, value rank down) per transition."""
         out = []
-        for r in self.mission.rows:
+        for rid in ids:
+            r = self.mission.row(rid)
             if inv[r.id] == "false":
                 continue
             for mv in self.rel.moves.get(r.id, ()):
@@ -324,7 +344,7 @@ class Assembler:
                         r1 = self.rel.call(quote(f"rank {r.id}"), " ".join(self.rel.cur))
                         step = f"(and {there} (< {r2} {r1}))"
                     down = _or([f"(< {left2} {left})", _and([f"(= {left2} {left})", step])])
-                out.append((r.id, f"(and dom {self._here(r.id)} {mv.name} (not {down}))"))
+                out.append(f"(and dom {self._here(r.id)} {mv.name} (not {down}))")
         return out
 
     def _left(self, mv: Move, after: Mapping[int, str] | None) -> str:
@@ -337,15 +357,3 @@ class Assembler:
         if after is not None:
             spent = f"(+ {spent} 1)"
         return f"(- {self.mission.row(mv.row).retries} {spent})"
-
-    def _per_row(self, checks: list[tuple[str, list[str]]], title: str,
-                 items: Sequence[tuple[int, str]]) -> None:
-        groups: dict[int, list[str]] = {}
-        rows: dict[int, list[int]] = {}
-        order = {r.id: k for k, r in enumerate(self.mission.rows)}
-        for row, f in items:
-            k = order[row] // CHECKS_PER_SCRIPT
-            groups.setdefault(k, []).append(f)
-            rows.setdefault(k, []).append(row)
-        for k in sorted(groups):
-            checks.append((f"{title}: rows {min(rows[k])}..{max(rows[k])}", groups[k]))

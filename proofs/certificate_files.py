@@ -27,8 +27,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from proofs.certificate_assembly import CLAIM_MARK, Assembler, claim_is_term, read_claims
-from proofs.certificate_solvers import Job, run_batch
+from proofs.certificate_assembly import (
+    CHECK_MARK,
+    CHUNK_MARK,
+    Assembler,
+    claim_is_term,
+    read_claims,
+)
+from proofs.certificate_solvers import Job, run_batch, split_chunks
 from proofs.obligations import NO_STUCK, REACHABLE, TERMINATION
 from proofs.verdict import CheckReport, Status, Verdict
 from spec.expr import render
@@ -273,5 +279,8 @@ def _standalone_job(assembler: Assembler, obligation: str, kind: str, digest: st
         problems.append(f"{obligation}: script {file} is not this mission's transition "
                         "relation and checks around its claim (edited outside the claim?)")
         return None
-    body = text.split(CLAIM_MARK, 1)[1]
-    return Job(file, CLAIM_MARK + body, again.labels)
+    body = text.split(CHECK_MARK, 1)[1]
+    chunks = split_chunks(body, CHUNK_MARK, "; check ")
+    if sum(len(c.checks) for c in chunks) != len(again.labels):
+        chunks = ()
+    return Job(file, CHECK_MARK + body, again.labels, chunks=chunks)

@@ -9,23 +9,53 @@ parsed once per solver rather than once per script; each answer is kept with its
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import z3
 
-__all__ = ["Job", "run_batch"]
+__all__ = ["Chunk", "Job", "run_batch", "split_chunks"]
+
+
+@dataclass(frozen=True, slots=True)
+class Chunk:
+    """A scope of a stand-alone script: its definitions, then (label, check block) pairs."""
+
+    defs: str
+    checks: tuple[tuple[str, str], ...]
 
 
 @dataclass(frozen=True, slots=True)
 class Job:
     """One script: its ``file``; ``body`` after the shared prelude (or the whole script when
-    ``shared`` is False); ``labels`` names each check-sat in it, in order."""
+    ``shared`` is False); ``labels`` names each check-sat in it, in order; ``chunks`` its
+    scopes when known, so that a check already answered under the same definitions (the
+    same invariant's inductiveness in another obligation's script) is not asked again."""
 
     file: str
     body: str
     labels: tuple[str, ...]
     shared: bool = True
+    chunks: tuple[Chunk, ...] = ()
+
+
+def split_chunks(body: str, start: str, check: str) -> tuple[Chunk, ...]:
+    """The scopes of ``body``: each begins at a line starting with ``start``; its checks at
+    lines starting with ``check`` (the layout :mod:`proofs.certificate_assembly` writes)."""
+    out = []
+    for part in body.split("\n" + start)[1:]:
+        pieces = part.split("\n" + check)
+        inner = pieces[0].split("\n", 1)[1] if "\n" in pieces[0] else ""
+        defs = inner.removeprefix("(push 1)\n")
+        checks = []
+        for k, piece in enumerate(pieces[1:], 1):
+            label, _, block = piece.partition("\n")
+            block = block.strip()
+            if k == len(pieces) - 1:
+                block = block.removesuffix("(pop 1)").strip()  # the scope's own pop
+            checks.append((label.split(": ", 1)[-1], block + "\n"))
+        out.append(Chunk(defs.strip() + "\n", tuple(checks)))
+    return tuple(out)
 
 
 def _z3_eval(ctx: z3.Context, text: str) -> list[str]:
@@ -36,16 +66,37 @@ def _z3_eval(ctx: z3.Context, text: str) -> list[str]:
     return [line.strip() for line in str(out).splitlines() if line.strip()]
 
 
+def _chunked(job: Job, run: Callable[[str], list[str]], seen: dict[tuple[str, str], str]
+             ) -> list[str]:
+    """The answers of ``job``'s checks, asking only those not answered under the same
+    definitions before (one scope per chunk)."""
+    answers: list[str] = []
+    for chunk in job.chunks:
+        todo = [(label, block) for label, block in chunk.checks
+                if (chunk.defs, block) not in seen]
+        if todo:
+            got = run("(push 1)\n" + chunk.defs + "".join(b for _, b in todo) + "(pop 1)\n")
+            if len(got) != len(todo):
+                return got
+            for (_, block), answer in zip(todo, got):
+                seen[(chunk.defs, block)] = answer
+        answers += [seen[(chunk.defs, block)] for _, block in chunk.checks]
+    return answers
+
+
 def _z3(prelude: str, jobs: Sequence[Job], timeout: float) -> list[list[str]]:
     opt = f"(set-option :timeout {max(1, int(timeout * 1000))})\n"
     shared = z3.Context()
     head = _z3_eval(shared, opt + prelude) if prelude else []
+    seen: dict[tuple[str, str], str] = {}
     out = []
     for job in jobs:
         if not job.shared:
             out.append(_z3_eval(z3.Context(), opt + job.body))
         elif head:  # the prelude itself failed to load
             out.append(head)
+        elif job.chunks:
+            out.append(_chunked(job, lambda text: _z3_eval(shared, text), seen))
         else:
             out.append(_z3_eval(shared, "(push 1)\n" + job.body + "(pop 1)\n"))
     return out
@@ -88,6 +139,7 @@ def _cvc5(prelude: str, jobs: Sequence[Job], timeout: float) -> list[list[str]]:
     head: list[str] = []
     if prelude:
         head, symbols = _cvc5_eval(solver, symbols, prelude)
+    seen: dict[tuple[str, str], str] = {}
     out = []
     for job in jobs:
         if not job.shared:
@@ -95,6 +147,8 @@ def _cvc5(prelude: str, jobs: Sequence[Job], timeout: float) -> list[list[str]]:
             out.append(_cvc5_eval(own, None, job.body)[0])
         elif head:
             out.append(head)
+        elif job.chunks:
+            out.append(_chunked(job, lambda text: _cvc5_eval(solver, symbols, text)[0], seen))
         else:
             out.append(_cvc5_eval(solver, symbols, "(push 1)\n" + job.body + "(pop 1)\n")[0])
     return out

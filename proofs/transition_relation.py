@@ -92,6 +92,7 @@ class TransitionRelation:
         self.index = {v.name: i for i, v in enumerate(mission.variables)}
         self.physical = frozenset(v.name for v in mission.variables if v.physical)
         self.moves: dict[int, tuple[Move, ...]] = {}
+        self._rows: dict[int, str] = {}
         self._text = self._build()
 
     # ------------------------------------------------------------ terms
@@ -266,26 +267,34 @@ class TransitionRelation:
         init += [f"(= {self.cur[i]} {self.value(i, v.init)})" for i, v in enumerate(self.vars)]
         init += [f"(= {self.spent[r.id]} 0)" for r in self.budgeted]
         lines.append(f"(define-fun init () Bool {_and(init)})")
-        pars = self.params() + " " + self.params(nxt=True)
+        pars = (self.params() + " " + self.params(nxt=True)).strip()
         for row in m.rows:
             if row.terminal:
+                self._rows[row.id] = ""
+                self.moves[row.id] = ()
                 continue
-            lines.append(f"; row {row.id} {row.label}")
             effects = {o: self._effect(row, o) for o in Outcome}
-            for o in Outcome:
-                lines.append(f"(define-fun {self.eff_name(row.id, o)} ({pars.strip()}) Bool "
-                             f"{effects[o]})")
-            for o in Outcome:
-                lines.append(f"(define-fun {self.can_name(row.id, o)} () Bool "
-                             f"{self._can(row, o)})")
+            defs = [f"; row {row.id} {row.label}"]
+            defs += [f"(define-fun {self.eff_name(row.id, o)} ({pars}) Bool {effects[o]})"
+                     for o in Outcome]
+            defs += [f"(define-fun {self.can_name(row.id, o)} () Bool {self._can(row, o)})"
+                     for o in Outcome]
             moves = self._moves(row, effects)
             self.moves[row.id] = tuple(mv for mv, _ in moves)
-            lines += [f"(define-fun {mv.name} () Bool {body})" for mv, body in moves]
+            defs += [f"(define-fun {mv.name} () Bool {body})" for mv, body in moves]
+            self._rows[row.id] = "\n".join(defs)
         return "\n".join(lines) + "\n"
 
     def prelude(self) -> str:
-        """Declarations and definitions (no ``set-logic``, no assertion)."""
+        """The state's declarations, ``dom`` and ``init`` (no ``set-logic``, no assertion)."""
         return self._text
+
+    def row_definitions(self, row: int) -> str:
+        """Row ``row``'s ``eff``, ``can`` and ``move`` definitions (empty for terminal rows):
+        a certificate states them in the scope of the checks that use them, so that a solver
+        holds a few rows' definitions at a time (cvc5's cost per check-sat grows with the
+        number of definitions in scope)."""
+        return self._rows[row]
 
     def stuck(self, row: Row) -> str:
         """``Semantics.stuck`` at ``row`` over the current state (false at terminal rows)."""
