@@ -1,12 +1,15 @@
 """``aprim recheck``: certificates that stand on their own, tied to their mission (issue #20).
 
 Planted tampering with controls: the real directory is accepted by z3 and cvc5; an empty
-certificate, a removed script, another mission's certificates and an edited invariant (with
-its manifest hash updated, so that only the solvers can tell) are each rejected.
+certificate, a removed script, another mission's certificates, an edited invariant (with its
+manifest hash updated, so that only the solvers can tell), an edit outside the claim and a
+claim that smuggles a command are each rejected; the real mission's claim around a buggy
+variant's independently generated relation is refuted.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import shutil
 import subprocess
@@ -16,7 +19,9 @@ from pathlib import Path
 import pytest
 
 from proofs import check
+from proofs.certificate_assembly import Assembler, read_claims
 from proofs.certificate_files import MANIFEST, mission_digest, recheck_dir
+from proofs.certificate_solvers import Job, run_batch
 from proofs.crosscheck import cvc5_available
 from proofs.report import write_out_dir
 from proofs.smtlib_export import obligation_scripts
@@ -44,14 +49,6 @@ def _copy(src: Path, tmp_path: Path) -> Path:
     return dst
 
 
-def _z3(text: str) -> str:
-    import z3
-
-    solver = z3.Solver(ctx=z3.Context())
-    solver.from_string(text)
-    return str(solver.check())
-
-
 def _manifest(out: Path) -> dict:  # type: ignore[type-arg]
     return json.loads((out / MANIFEST).read_text())
 
@@ -61,13 +58,16 @@ def test_the_real_certificates_are_accepted_by_z3_and_cvc5(written: tuple[Missio
     mission, out = written
     got = recheck_dir(out, mission)
     assert got.accepted, got.problems
-    assert got.scripts >= 10
+    assert got.checks >= 10
     by_solver = {t.solver: t for t in got.tallies}
-    assert by_solver["z3"].unsat == got.scripts
+    assert by_solver["z3"].unsat == got.checks
     if cvc5_available():
-        assert by_solver["cvc5"].unsat == got.scripts
+        assert by_solver["cvc5"].unsat == got.checks
     else:
         assert by_solver["cvc5"].skipped
+    m = _manifest(out)["obligations"]
+    for name in ("no-stuck", "termination", "goal", "invariant:hand_empty_or_holding_book"):
+        assert m[name]["standalone"], (name, m[name]["gaps"])
 
 
 def test_an_empty_certificate_is_rejected(written: tuple[Mission, Path], tmp_path: Path
@@ -81,22 +81,21 @@ def test_an_empty_certificate_is_rejected(written: tuple[Mission, Path], tmp_pat
     (out / MANIFEST).write_text(json.dumps(m))
     got = recheck_dir(out, mission, solvers=("z3",))
     assert not got.accepted
-    assert any("no-stuck: the certificate is empty" in p for p in got.problems), got.problems
+    assert got.problems == ("no-stuck: the certificate is empty (no script to re-check)",)
 
 
 def test_a_removed_script_is_rejected(written: tuple[Mission, Path], tmp_path: Path) -> None:
     mission, out = written
     out = _copy(out, tmp_path)
-    (out / "certificate-termination-0.smt2").unlink()
+    (out / "certificate-termination.smt2").unlink()
     got = recheck_dir(out, mission, solvers=("z3",))
     assert not got.accepted
-    assert got.problems == ("termination: script certificate-termination-0.smt2 is missing",)
+    assert got.problems == ("termination: script certificate-termination.smt2 is missing",)
 
 
 def test_another_missions_certificates_are_rejected(written: tuple[Mission, Path]) -> None:
     """The certificates of book_fetch, re-checked against a buggy variant whose no-stuck is
-    REFUTED: every script is still unsat (they do not mention the bug), so only the digest
-    can tell — and it does."""
+    REFUTED: rejected by the manifest's digest and by every script's own first line."""
     _, out = written
     buggy = load_mission_text(BUGGY_TEXT, "buggy.yaml")
     assert any(v.obligation == "no-stuck" and v.status.value == "refuted"
@@ -104,40 +103,92 @@ def test_another_missions_certificates_are_rejected(written: tuple[Mission, Path
     got = recheck_dir(out, buggy, solvers=("z3",))
     assert not got.accepted
     assert mission_digest(buggy) in got.problems[0] and "not for" in got.problems[0]
+    assert any("does not name this mission" in p for p in got.problems)
+
+
+def test_the_claim_of_the_real_mission_does_not_prove_the_buggy_one(
+        written: tuple[Mission, Path]) -> None:
+    """The relation is the mission's own, not the engine's: book_fetch's no-stuck invariant,
+    put around the buggy variant's relation, is refuted by z3 and by cvc5 (the old
+    certificates, which carried the engine's formulas, re-checked on the buggy variant)."""
+    mission, out = written
+    buggy = load_mission_text(BUGGY_TEXT, "buggy.yaml")
+    claims, ranks = read_claims((out / "certificate-no-stuck.smt2").read_text()) or ({}, {})
+    assert claims
+    control = Assembler(mission).script("no-stuck", claims, "; control")
+    planted = Assembler(buggy).script("no-stuck", claims, "; planted")
+    assert control is not None and planted is not None
+    for solver in ("z3", "cvc5") if cvc5_available() else ("z3",):
+        jobs = [Job("x.smt2", control.text, control.labels, shared=False)]
+        assert run_batch(solver, "", jobs, 60.0) == [], solver
+        jobs = [Job("x.smt2", planted.text, planted.labels, shared=False)]
+        bad = run_batch(solver, "", jobs, 60.0)
+        assert bad and all(answer == "sat" for _, _, answer in bad), (solver, bad)
+
+
+def _edit_and_rehash(out: Path, obligation: str, file: str, old: str, new: str) -> None:
+    path = out / file
+    text = path.read_text()
+    assert old in text
+    path.write_text(text.replace(old, new))
+    m = _manifest(out)  # cover the tracks: the hash check alone must not be what catches it
+    for item in m["obligations"][obligation]["scripts"]:
+        if item["file"] == file:
+            item["sha256"] = hashlib.sha256(path.read_text().encode()).hexdigest()
+    (out / MANIFEST).write_text(json.dumps(m))
 
 
 def test_an_edited_invariant_is_rejected_by_the_solvers(written: tuple[Mission, Path],
                                                         tmp_path: Path) -> None:
+    """Row 3's invariant (every copy of it) made empty (at == 99, out of range): the script is still
+    the one its claim gives, but a reachable state breaks inductiveness: sat for both."""
     mission, out = written
     out = _copy(out, tmp_path)
-    file = out / "certificate-invariant_hand_empty_or_holding_book-0.smt2"
-    text = file.read_text()
-    wide = "(or (= |shelves_left'| 0) (= |shelves_left'| 1))"
-    assert wide in text
-    # shrink the invariant at one place: the first such edit z3 finds sat (not every place
-    # matters: some sit in disjuncts that are unsat for other reasons)
-    edited = ""
-    start = 0
-    while (at := text.find(wide, start)) >= 0:
-        trial = text[:at] + "(= |shelves_left'| 0)" + text[at + len(wide):]
-        if _z3(trial) == "sat":
-            edited = trial
-            break
-        start = at + 1
-    assert edited, "no single edit of the invariant breaks it"
-    file.write_text(edited)
-    m = _manifest(out)  # cover the tracks: the hash check alone must not be what catches it
-    import hashlib
-
-    for item in m["obligations"]["invariant:hand_empty_or_holding_book"]["scripts"]:
-        if item["file"] == file.name:
-            item["sha256"] = hashlib.sha256(edited.encode()).hexdigest()
-    (out / MANIFEST).write_text(json.dumps(m))
+    obligation = "invariant:hand_empty_or_holding_book"
+    file = "certificate-invariant_hand_empty_or_holding_book.smt2"
+    claims, _ = read_claims((out / file).read_text()) or ({}, {})
+    assert claims[3] not in ("true", "false")
+    params = (out / file).read_text().split("(define-fun |inv 3| (", 1)[1].split(") Bool ")[0]
+    _edit_and_rehash(out, obligation, file, f"(define-fun |inv 3| ({params}) Bool {claims[3]})",
+                     f"(define-fun |inv 3| ({params}) Bool (= |at| 99))")
     got = recheck_dir(out, mission)
     assert not got.accepted
-    assert any(p.startswith(f"z3: {file.name} answered sat") for p in got.problems), got.problems
+    assert any(p.startswith(f"z3: {file} (Inv is inductive") and p.endswith("answered sat")
+               for p in got.problems), got.problems
     if cvc5_available():
-        assert any(p.startswith(f"cvc5: {file.name} answered sat") for p in got.problems)
+        assert any(p.startswith(f"cvc5: {file} (Inv is inductive") for p in got.problems)
+    unedited = recheck_dir(_copy(written[1], tmp_path / "control"), mission, solvers=("z3",))
+    assert unedited.accepted, unedited.problems
+
+
+def test_an_edit_outside_the_claim_is_rejected(written: tuple[Mission, Path], tmp_path: Path
+                                               ) -> None:
+    """A weakened check (its assertion replaced by false), hash updated: the script is no
+    longer what the mission's relation and its claim give, so no solver is asked."""
+    mission, out = written
+    out = _copy(out, tmp_path)
+    text = (out / "certificate-goal.smt2").read_text()
+    first = text.split("(assert ", 1)[1].split("\n", 1)[0]
+    _edit_and_rehash(out, "goal", "certificate-goal.smt2", "(assert " + first, "(assert false)")
+    got = recheck_dir(out, mission, solvers=("z3",))
+    assert not got.accepted
+    assert got.problems == ("goal: script certificate-goal.smt2 is not this mission's "
+                            "transition relation and checks around its claim (edited outside "
+                            "the claim?)",)
+
+
+def test_a_claim_cannot_smuggle_a_command(written: tuple[Mission, Path], tmp_path: Path
+                                          ) -> None:
+    mission, out = written
+    out = _copy(out, tmp_path)
+    file = "certificate-goal.smt2"
+    claims, _ = read_claims((out / file).read_text()) or ({}, {})
+    _edit_and_rehash(out, "goal", file, f" Bool {claims[3]})",
+                     " Bool true) (assert false) (define-fun |x| () Bool true)")
+    got = recheck_dir(out, mission, solvers=("z3",))
+    assert not got.accepted
+    assert any("not one SMT-LIB2 term" in p or "no readable invariant claim" in p
+               for p in got.problems), got.problems
 
 
 def test_cli_recheck(written: tuple[Mission, Path], tmp_path: Path) -> None:
