@@ -1,20 +1,21 @@
 """Certificates on disk, tied to their mission, and re-checking a ``check --out`` directory.
 
-``aprim check --out DIR`` writes each PROVED verdict's SMT-LIB2 scripts as
-``certificate-<obligation>-<i>.smt2`` and a manifest ``certificates.json``:
+``aprim check --out DIR`` writes a manifest ``certificates.json`` and, per proof, scripts:
 
-* the mission's name and :func:`mission_digest`, the SHA-256 of its canonical form (every
-  field that has a meaning: variables, rows, contracts rendered from their parsed
-  expressions, goal, invariants — not comments, spacing or source positions);
-* per obligation its status, the certificate's kind and notes, and every script's file name
-  and SHA-256.
+* the manifest: the mission's name and :func:`mission_digest`, the SHA-256 of its canonical
+  form (every field that has a meaning — not comments, spacing or source positions); per
+  obligation its status, the certificate's kind and notes, ``standalone`` and ``gaps``, and
+  every script's file name, SHA-256 and number of checks;
+* ``certificate-<obligation>.smt2``: a stand-alone problem (:mod:`proofs.certificate_assembly`:
+  the mission's independently generated transition relation, the engine's invariant claim,
+  checks); ``certificate-<obligation>-<i>.smt2``: the engine's own scripts, for what has no
+  stand-alone form (temporal properties, a termination argument over values).
 
-Every script starts with a comment naming the mission digest, so a script copied elsewhere
-still says which mission it proves something about. :func:`recheck_dir` accepts a directory
-only when the manifest is there and names the mission it is given (or the one its
-``report.json`` came from), every PROVED obligation with a certificate has at least one
-script, every listed script is present and unchanged, and every script answers ``unsat`` to
-a fresh z3 and to cvc5 (cvc5 is skipped, with the reason, when its package is absent).
+Every script starts with a comment naming the mission digest. :func:`recheck_dir` accepts a
+directory only when the manifest names the mission it is given, every proof with a
+certificate has a script, every script is present, unchanged and names the mission, every
+stand-alone script is exactly what the mission and its own claim give, and every check answers
+``unsat`` to z3 and to cvc5 (cvc5 is skipped, with the reason, when its package is absent).
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from proofs.certificate_solvers import Job, run_batch, split_chunks
 from proofs.obligations import NO_STUCK, REACHABLE, TERMINATION
 from proofs.verdict import CheckReport, Status, Verdict
 from spec.expr import render
+from spec.ltl import render_ltl
 from spec.model import Contract, Mission
 
 __all__ = [
@@ -69,6 +71,11 @@ def canonical_form(mission: Mission) -> dict[str, Any]:
                  for r in mission.rows],
         "goal": _contract(mission.goal),
         "invariants": [[i.name, _contract(i.contract)] for i in mission.invariants],
+        # issue 20: what the giveup and property obligations are about belongs to the mission
+        "giveup": [_contract(mission.giveup_condition)]
+        + [[r.id, _contract(r.giveup_condition)] for r in mission.rows
+           if r.giveup_condition is not None],
+        "properties": [[p.name, render_ltl(p.formula), p.fair] for p in mission.properties],
     }
 
 
