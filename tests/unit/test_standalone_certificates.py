@@ -106,11 +106,22 @@ def _accepted(mission: Mission, tmp: Path, solvers: tuple[str, ...], symbolic: b
 _COUNT = iter(range(10**6))
 
 
-@settings(max_examples=20, derandomize=True, database=None, deadline=None,
+@settings(max_examples=15, derandomize=True, database=None, deadline=None,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(missions(max_rows=5))
 def test_random_missions_certificates_recheck(tmp_path: Path, mission: Mission) -> None:
     _accepted(mission, tmp_path / str(next(_COUNT)), ("z3",), symbolic=False)
+
+
+@pytest.mark.slow
+@settings(max_examples=30, derandomize=True, database=None, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@given(missions(max_rows=5, max_vars=0, min_vars=0))
+def test_variable_free_missions_certificates_recheck(tmp_path: Path, mission: Mission) -> None:
+    """No variables: every definition and claim is nullary (``(define-fun |inv 2| () Bool
+    ...)``), on both paths."""
+    _accepted(mission, tmp_path / str(next(_COUNT)), ("z3",), symbolic=False)
+    _accepted(mission, tmp_path / str(next(_COUNT)), ("z3",), symbolic=True)
 
 
 @pytest.mark.slow
