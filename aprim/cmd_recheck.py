@@ -42,6 +42,8 @@ def _cmd_recheck(args: argparse.Namespace) -> int:
                   f"({result.scripts} scripts)")
     for p in result.problems:
         print(f"  REJECTED {p}")
+    print(f"  {result.standalone} stand-alone problems (the mission's own transition "
+          f"relation), {result.scripts - result.standalone} engine scripts")
     verdict = "ACCEPTED" if result.accepted else "REJECTED"
     print(f"{verdict}: {result.scripts} certificate scripts of {mission.name} in {out} "
           f"({result.seconds:.2f} s)")

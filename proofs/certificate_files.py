@@ -186,6 +186,7 @@ class RecheckResult:
     tallies: tuple[SolverTally, ...]
     seconds: float
     checks: int = 0  # check-sat commands over every script
+    standalone: int = 0  # scripts that are stand-alone problems (the rest: engine scripts)
 
     def exit_code(self) -> int:
         return 0 if self.accepted else 1
@@ -263,7 +264,7 @@ def recheck_dir(out: Path, mission: Mission, *, solvers: Sequence[str] = ("z3", 
     for t in tallies:
         problems += [f"{t.solver}: {file} answered {answer}" for file, answer in t.failed]
     return RecheckResult(not problems, tuple(problems), len(jobs), tuple(tallies),
-                         time.perf_counter() - t0, checks)
+                         time.perf_counter() - t0, checks, sum(j.shared for j in jobs))
 
 
 def _standalone_job(assembler: Assembler, obligation: str, kind: str, digest: str, file: str,
