@@ -208,3 +208,26 @@ def test_cli_recheck(written: tuple[Mission, Path], tmp_path: Path) -> None:
     missing = run(str(tmp_path / "nowhere"))
     assert missing.returncode == 2 and "Traceback" not in missing.stderr
     assert len(missing.stderr.strip().splitlines()) == 1
+
+
+def test_relabelled_certificates_of_another_mission_are_rejected(
+        written: tuple[Mission, Path], tmp_path: Path) -> None:
+    """book_fetch's certificates relabelled as the buggy variant's (digest in the manifest and
+    in every script, hashes updated): the scripts are not the buggy mission's relation around
+    their claims, so each one is rejected before a solver is asked."""
+    mission, out = written
+    out = _copy(out, tmp_path)
+    buggy = load_mission_text(BUGGY_TEXT, "buggy.yaml")
+    old, new = mission_digest(mission), mission_digest(buggy)
+    m = _manifest(out)
+    m["digest"] = new
+    for entry in m["obligations"].values():
+        for item in entry.get("scripts", []):
+            path = out / item["file"]
+            path.write_text(path.read_text().replace(old, new))
+            item["sha256"] = hashlib.sha256(path.read_text().encode()).hexdigest()
+    (out / MANIFEST).write_text(json.dumps(m))
+    got = recheck_dir(out, buggy, solvers=("z3",))
+    assert not got.accepted
+    assert any(p.startswith("no-stuck: script certificate-no-stuck.smt2 is not this mission's "
+                            "transition relation") for p in got.problems), got.problems
