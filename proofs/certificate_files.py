@@ -105,13 +105,16 @@ def _header(mission: Mission, digest: str, obligation: str, kind: str) -> str:
             "relation, the invariant claimed, and checks that must all answer unsat")
 
 
-def _claims(report: CheckReport, v: Verdict) -> dict[int, str]:
-    """The invariant ``v``'s proof rests on (termination: no-stuck's, the states it visits)."""
+def _claims(report: CheckReport, v: Verdict) -> tuple[dict[int, str], bool]:
+    """The invariant ``v``'s proof rests on (termination: no-stuck's, the states it visits),
+    and whether none is needed (a vacuous proof: no row can be bad, Inv = true will do)."""
     source = v
     if v.obligation == TERMINATION:
         source = next((w for w in report.verdicts if w.obligation == NO_STUCK), v)
     cert = source.certificate
-    return dict(cert.invariant) if cert is not None else {}
+    if cert is None:
+        return {}, False
+    return dict(cert.invariant), cert.kind == "vacuous"
 
 
 def _ranks(v: Verdict) -> dict[int, str]:
@@ -135,10 +138,13 @@ def certificate_files(report: CheckReport) -> dict[str, str]:
         if v.certificate is not None and _certified(v):
             scripts = []
             gaps: tuple[str, ...] = ("no stand-alone form: the engine's scripts only",)
-            if v.certificate.kind == "inductive-invariant" or v.obligation == TERMINATION \
-                    or v.certificate.kind == "vacuous":
+            claims, vacuous = _claims(report, v)
+            if not claims and not vacuous:
+                gaps = ("the engine handed out no invariant claim: its scripts only",)
+            elif v.certificate.kind in ("inductive-invariant", "vacuous") \
+                    or v.obligation == TERMINATION:
                 assembler = assembler or Assembler(report.mission)
-                alone = assembler.script(v.obligation, _claims(report, v),
+                alone = assembler.script(v.obligation, claims,
                                          _header(report.mission, digest, v.obligation,
                                                  v.certificate.kind), _ranks(v))
                 if alone is not None:

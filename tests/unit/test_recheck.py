@@ -231,3 +231,25 @@ def test_relabelled_certificates_of_another_mission_are_rejected(
     assert not got.accepted
     assert any(p.startswith("no-stuck: script certificate-no-stuck.smt2 is not this mission's "
                             "transition relation") for p in got.problems), got.problems
+
+
+def test_a_proof_without_a_claim_keeps_the_engines_scripts(tmp_path: Path) -> None:
+    """An engine proof that hands out no invariant claim is never assembled around 'true'
+    (which would not re-check): its own scripts are written, marked not stand-alone."""
+    from dataclasses import replace
+
+    from proofs.certificate_files import certificate_files
+
+    mission = load_mission(ROOT / "spec" / "missions" / "deliver_through_door.yaml")
+    report = check(mission)
+    verdicts = tuple(replace(v, certificate=replace(v.certificate, invariant=()))
+                     if v.obligation == "goal" and v.certificate is not None else v
+                     for v in report.verdicts)
+    files = certificate_files(replace(report, verdicts=verdicts))
+    goal = json.loads(files[MANIFEST])["obligations"]["goal"]
+    assert not goal["standalone"] and "no invariant claim" in goal["gaps"][0]
+    assert all(not s["standalone"] for s in goal["scripts"]) and goal["scripts"]
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    got = recheck_dir(tmp_path, mission, solvers=("z3",))
+    assert got.accepted, got.problems
