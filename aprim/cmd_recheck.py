@@ -38,9 +38,12 @@ def _cmd_recheck(args: argparse.Namespace) -> int:
         if t.skipped:
             print(f"  SKIPPED {t.solver}: {t.skipped}")
         else:
-            print(f"  {t.solver}: {t.unsat} of {result.scripts} scripts unsat")
+            print(f"  {t.solver}: {t.unsat} of {result.checks} checks unsat "
+                  f"({result.scripts} scripts)")
     for p in result.problems:
         print(f"  REJECTED {p}")
+    print(f"  {result.standalone} stand-alone problems (the mission's own transition "
+          f"relation), {result.scripts - result.standalone} engine scripts")
     verdict = "ACCEPTED" if result.accepted else "REJECTED"
     print(f"{verdict}: {result.scripts} certificate scripts of {mission.name} in {out} "
           f"({result.seconds:.2f} s)")
