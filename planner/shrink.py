@@ -19,12 +19,15 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeVar
 
 from planner.executor import RunResult
 from planner.fault_plans import Schedule
 from spec.model import Outcome
 
-__all__ = ["Shrunk", "Signature", "shrink_schedule", "signature"]
+__all__ = ["Shrunk", "Signature", "ddmin", "shrink_schedule", "signature"]
+
+T = TypeVar("T")
 
 #: How a run failed: (status, check, row); check and row are "" / -1 when not a violation.
 Signature = tuple[str, str, int]
@@ -86,7 +89,7 @@ def shrink_schedule(choices: tuple[Outcome, ...], original: RunResult, run: Runn
             break
     if best[0][0] > 3:
         current = best[1]
-        current = _ddmin(current, attempt)
+        current = ddmin(current, attempt)
         for k in range(len(current)):
             if current[k] is not Outcome.OK:
                 simpler = current[:k] + (Outcome.OK,) + current[k + 1:]
@@ -96,11 +99,19 @@ def shrink_schedule(choices: tuple[Outcome, ...], original: RunResult, run: Runn
     return Shrunk(want, schedule, result.steps, len(choices), original.steps, tests, result)
 
 
-def _ddmin(items: tuple[Outcome, ...], test: Callable[[tuple[Outcome, ...]], bool]
-           ) -> tuple[Outcome, ...]:
-    """Classic delta debugging: drop chunks while the test still fails."""
+def ddmin(items: tuple[T, ...], test: Callable[[tuple[T, ...]], bool]) -> tuple[T, ...]:
+    """Classic delta debugging (Zeller's ddmin): drop chunks of ``items`` while ``test`` (True:
+    "still fails the same way") holds; a last single item is tried away too. The one shrinker
+    of the campaigns: fault schedules here, a simulated run's fault list in
+    :func:`planner.world_campaign.shrink_faults`. A ``test`` that has spent its budget just
+    answers False, which ends the search.
+    """
     n = 2
-    while len(items) >= 2:
+    while items:
+        if len(items) == 1:
+            if test(()):
+                items = ()
+            break
         size = max(len(items) // n, 1)
         chunks = [items[i:i + size] for i in range(0, len(items), size)]
         reduced = False
@@ -114,5 +125,3 @@ def _ddmin(items: tuple[Outcome, ...], test: Callable[[tuple[Outcome, ...]], boo
                 break
             n = min(n * 2, len(items))
     return items
-
-

@@ -1,12 +1,11 @@
 """Verified by default: a mission runs only when every obligation of its check is PROVED.
 
 The checker is injected (``checker(mission) -> CheckReport``); the default is ``proofs.check``
-when the proofs package provides it. ``unverified=True`` skips the check and marks the run.
+(imported when first needed: the planner reads ``proofs`` only to refuse unproved missions). ``unverified=True`` skips the check and marks the run.
 """
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -33,14 +32,11 @@ class Verification:
         return Verification(True, True, reason)
 
 
-def default_checker() -> Checker | None:
-    """``proofs.check`` if the proofs package has it, else None."""
-    try:
-        module = importlib.import_module("proofs")
-    except ImportError:  # pragma: no cover - proofs is part of this repository
-        return None
-    check = getattr(module, "check", None)
-    return check if callable(check) else None
+def default_checker() -> Checker:
+    """``proofs.check`` (imported here, so that importing the planner does not load z3)."""
+    from proofs import check
+
+    return check
 
 
 def verify(mission: Mission, *, checker: Checker | None = None, unverified: bool = False,
@@ -49,12 +45,7 @@ def verify(mission: Mission, *, checker: Checker | None = None, unverified: bool
     if unverified:
         return Verification(True, False, "run with --unverified: the check was skipped")
     if report is None:
-        chosen = checker or default_checker()
-        if chosen is None:
-            return Verification(False, False,
-                                "no checker is available (proofs.check); run --unverified to "
-                                "execute without a proof", exit_code=1)
-        report = chosen(mission)
+        report = (checker or default_checker())(mission)
     if report.all_proved:
         return Verification(True, True, f"all {len(report.verdicts)} obligations proved "
                                         f"({report.engine})")

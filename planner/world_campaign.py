@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from planner.campaign_runs import run_seeds
+from planner.shrink import ddmin
 from planner.worker_pool import run_tasks
 
 __all__ = ["CampaignInterrupted", "RunFn", "RunsLost", "WorldRun", "failure_signature",
@@ -173,8 +174,8 @@ class ShrunkRun:
 
 
 def shrink_faults(fn: RunFn, failing: WorldRun, *, budget: int = 8) -> ShrunkRun:
-    """Drop faults from ``failing``'s list while the run still fails the same way (ddmin, at
-    most ``budget`` re-runs: each one is a whole simulation)."""
+    """Drop faults from ``failing``'s list while the run still fails the same way
+    (:func:`planner.shrink.ddmin`, at most ``budget`` re-runs: each one is a whole simulation)."""
     want = failure_signature(failing)
     t0 = time.perf_counter()
     tests = 0
@@ -192,22 +193,5 @@ def shrink_faults(fn: RunFn, failing: WorldRun, *, budget: int = 8) -> ShrunkRun
             return True
         return False
 
-    n = 2
-    while len(current) >= 1 and tests < budget:
-        if len(current) == 1:
-            if fails(()):
-                current = ()
-            break
-        size = max(len(current) // n, 1)
-        chunks = [current[i:i + size] for i in range(0, len(current), size)]
-        reduced = False
-        for k in range(len(chunks)):
-            rest = tuple(x for j, c in enumerate(chunks) if j != k for x in c)
-            if fails(rest):
-                current, n, reduced = rest, max(n - 1, 2), True
-                break
-        if not reduced:
-            if n >= len(current):
-                break
-            n = min(n * 2, len(current))
+    current = ddmin(current, fails)
     return ShrunkRun(want, best, current, tests, time.perf_counter() - t0)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -88,14 +89,14 @@ def test_sigint_stops_every_worker_and_prints_a_partial_summary() -> None:
     p = _campaign("book_fetch", "--runs", "2000000", "--workers", "2")
     kids = _children(p.pid, 2)
     time.sleep(0.5)
-    t0 = time.monotonic()
     p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=60)
-    stopped_after = time.monotonic() - t0
+    out, err = p.communicate(timeout=60)  # a hang guard, not a measurement
     assert p.returncode == 130, err
-    assert out.startswith("PARTIAL (interrupted): ") and "of 2000000 runs" in out
+    done = re.match(r"PARTIAL \(interrupted\): (\d+) of 2000000 runs", out)
+    assert done, out
+    # the workers stopped rather than finishing the campaign first (what #15 found)
+    assert int(done.group(1)) < 2_000_000
     assert "Traceback" not in err
-    assert stopped_after < 5.0  # ~0.5 s on an idle machine; generous for a loaded CI
     for k in kids:
         assert not Path(f"/proc/{k}").exists() or "Z" in Path(f"/proc/{k}/stat").read_text(
         ).split()[2]

@@ -13,6 +13,7 @@ from planner.campaign_runs import run_seeds
 from planner.engines import chunk_ranges, ray_available
 from planner.executor import RunStatus
 from planner.fault_plans import Rates
+from spec.model import Outcome
 
 
 def _same(a: dict, b: dict) -> None:  # type: ignore[type-arg]
@@ -109,7 +110,11 @@ def test_replay_schedule_writes_a_replayable_trace(tmp_path) -> None:  # type: i
     m = book()
     trace = tmp_path / "r.jsonl"
     run = replay_schedule(m, "ok,fail", 77, checker=oracle_checker, trace_path=str(trace))
-    assert run.result.verified and run.choices[:2] == (run.choices[0], run.choices[1])
+    # the choice points take the schedule's outcomes in order, cycling (every one is possible
+    # in the book mission: its rows can all succeed and fail)
+    cycle = (Outcome.OK, Outcome.FAIL)
+    assert run.result.verified and len(run.choices) >= 3
+    assert run.choices == tuple(cycle[i % 2] for i in range(len(run.choices)))
     assert replay(trace).status is ReplayStatus.IDENTICAL
     with pytest.raises(SpecError, match="unknown outcome"):
         replay_schedule(m, "ok,nope", 1, unverified=True)

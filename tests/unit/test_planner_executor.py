@@ -232,17 +232,14 @@ def test_replan_after_fail_with_goal_unreachable_is_no_plan() -> None:
     assert replans[-1].status is PlanStatus.NO_PLAN
 
 
-def _real_checker():  # type: ignore[no-untyped-def]
-    from planner.verification import default_checker
-
-    return default_checker()
-
-
-@pytest.mark.skipif(_real_checker() is None, reason="proofs.check has not landed on this branch")
 def test_verified_by_default_with_the_real_checker() -> None:
     from planner_helpers import TABLE1
 
+    import proofs
+    from planner.verification import default_checker
     from spec.loader import load_mission
+
+    assert default_checker() is proofs.check
 
     m = book()
     r = execute(m, AbstractBackend(CompiledMission(m), Rates.failure(0.3), 4))

@@ -89,9 +89,27 @@ def test_run_needs_a_call() -> None:
         Scripted([Status.SUCCESS]).run("MOVE_TO")  # type: ignore[arg-type]
 
 
-def test_run_is_final_and_hooks_abstract() -> None:
-    with pytest.raises(TypeError):
-        ActionPrimitive()  # type: ignore[abstract]
+def test_a_primitive_without_restore_cannot_be_built() -> None:
+    # start, step and restore are the hooks every primitive must write: a primitive that
+    # forgets restore (the seed's "Fail returns to the start state") is refused when built,
+    # naming the hook, not when its first Fail comes
+    class NoRestore(ActionPrimitive):
+        def start(self, call: Call) -> None:
+            pass
+
+        def step(self) -> Status:
+            return Status.FAIL
+
+    with pytest.raises(TypeError, match="restore"):
+        NoRestore()  # type: ignore[abstract]
+
+    class Minimal(NoRestore):  # the control: the three hooks are enough, the rest default
+        def restore(self) -> None:
+            pass
+
+    r = Minimal().run(CALL)
+    assert r.outcome is Outcome.FAIL and r.restored and r.ticks == 1
+    assert r.knowledge == {} and r.sim_time == 0.0 and r.message == ""
 
 
 class CannotReturn(Scripted):
