@@ -34,6 +34,7 @@ from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 
+from spec.atomic_file import atomic_path, current_umask
 from spec.errors import Location, SpecError
 
 __all__ = ["MANIFEST", "OutputFile", "OutputMode", "OutputTarget", "claim_output_dir",
@@ -59,13 +60,6 @@ class OutputTarget:
     mode: OutputMode
     force: bool
     flag: str
-
-
-def current_umask() -> int:
-    """The process umask (read by setting and restoring it)."""
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
 
 
 def _manifest_files(path: Path) -> set[str] | None:
@@ -286,19 +280,13 @@ def claim_output_file(out: str | os.PathLike[str], *, flag: str = "--out",
 @contextmanager
 def staged_file(target: OutputFile) -> Iterator[Path]:
     """Yield a temporary sibling path (same suffix) to write; rename it onto the target on
-    success, remove it on any exception. The file's mode follows the umask."""
+    success, remove it on any exception (:func:`spec.atomic_file.atomic_path`). The file's mode
+    follows the umask."""
     target.path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(prefix=f".{target.path.name}.", suffix=target.path.suffix,
-                                dir=target.path.parent)
-    os.close(fd)
-    tmp = Path(name)
-    try:
+
+    def failed(exc: OSError) -> SpecError:  # name the user's file, never the temporary one
+        return SpecError(_ARGS, target.flag, f"{target.given}: cannot write: "
+                         f"{exc.strerror or exc}")
+
+    with atomic_path(target.path, rename_error=failed) as tmp:
         yield tmp
-        os.chmod(tmp, 0o666 & ~current_umask())
-        try:
-            os.replace(tmp, target.path)
-        except OSError as exc:  # name the user's file, never the temporary one
-            raise SpecError(_ARGS, target.flag, f"{target.given}: cannot write: "
-                            f"{exc.strerror or exc}") from None
-    finally:
-        tmp.unlink(missing_ok=True)

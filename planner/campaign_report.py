@@ -19,7 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from planner.report_table_svg import GraphCounts, counts_svg, step_counts
-from planner.trace import read_trace, write_atomic
+from planner.trace import read_trace
+from spec.atomic_file import write_text_atomic
 from spec.model import Mission
 
 __all__ = ["CampaignRunLink", "abstract_edge_counts", "trace_counts", "write_campaign_report"]
@@ -186,5 +187,5 @@ def write_campaign_report(out_dir: Path, summary: Mapping[str, Any], mission: Mi
 </body></html>
 """
     out = Path(out_dir) / "campaign.html"
-    write_atomic(out, page)
+    write_text_atomic(out, page)
     return out

@@ -24,7 +24,8 @@ from typing import Any
 
 from planner.report_assets import REPORT_CSS, REPORT_JS
 from planner.report_table_svg import table_svg
-from planner.trace import read_trace, write_atomic
+from planner.trace import read_trace
+from spec.atomic_file import write_text_atomic
 from spec.model import Mission
 
 __all__ = ["ReportInputs", "report_steps", "write_run_report"]
@@ -263,5 +264,5 @@ def write_run_report(run_dir: str | Path, inputs: ReportInputs) -> Path:
 </body></html>
 """
     out = root / "report.html"
-    write_atomic(out, page)
+    write_text_atomic(out, page)
     return out

@@ -22,8 +22,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +29,7 @@ from typing import Any
 
 from planner.executor import RunResult, StepRecord
 from planner.search import PlanResult
+from spec.atomic_file import write_text_atomic
 from spec.errors import Location, SpecError
 from spec.json_input import loads_json, read_capped
 from spec.model import Mission, Outcome
@@ -159,36 +158,15 @@ def trace_lines(header: TraceHeader, mission: Mission, result: RunResult,
     return out
 
 
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file and a rename (never half-written)."""
-    target = Path(path)
-    parent = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; a plain open() follows the umask
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+#: the one atomic writer is :func:`spec.atomic_file.write_text_atomic`; this name stays for the
+#: run path's callers (``backends/``), which another change is moving
+write_atomic = write_text_atomic
 
 
 def write_trace(path: str | Path, header: TraceHeader, mission: Mission, result: RunResult,
                 choices: Sequence[Outcome] | None = None) -> None:
     """Write a run's trace atomically. The run must have been made with ``record=True``."""
-    write_atomic(path, "\n".join(trace_lines(header, mission, result, choices)) + "\n")
+    write_text_atomic(path, "\n".join(trace_lines(header, mission, result, choices)) + "\n")
 
 
 # ---------------------------------------------------------------- reading

@@ -13,8 +13,6 @@ written to a temporary sibling and renamed into place.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -24,6 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from sim.rendering import CameraRenderer
+from spec.atomic_file import atomic_path
 
 __all__ = ["FrameRecorder", "write_frames"]
 
@@ -75,15 +74,8 @@ def write_frames(frames: Sequence[Frame], path: Path, fps: float) -> Path:
     if suffix in _FFMPEG and (h % 2 or w % 2):
         raise ValueError(f"{suffix} needs even frame sizes, got {w}x{h}")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=suffix, dir=path.parent)
-    os.close(fd)
-    tmp = Path(name)
-    try:
+    with atomic_path(path) as tmp:
         _write(frames, tmp, suffix, fps, (w, h))
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
     return path
 
 

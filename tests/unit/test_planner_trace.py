@@ -21,7 +21,7 @@ from planner.fault_plans import (
     parse_schedule,
 )
 from planner.replay import ReplayStatus, replay
-from planner.trace import read_trace, write_atomic
+from planner.trace import read_trace
 from planner.verification import Verification
 from spec.errors import Location, SpecError
 from spec.loader import load_mission
@@ -144,12 +144,14 @@ def test_mission_changed_since_recording(mission_copy, tmp_path: Path) -> None: 
 
 
 def test_atomic_write_leaves_nothing_on_failure(tmp_path: Path) -> None:
+    from spec.atomic_file import write_text_atomic
+
     target = tmp_path / "out.jsonl"
 
     with pytest.raises(TypeError):
-        write_atomic(target, 42)  # type: ignore[arg-type]
+        write_text_atomic(target, 42)  # type: ignore[arg-type]
     assert list(tmp_path.iterdir()) == []
-    write_atomic(target, "x\n")
+    write_text_atomic(target, "x\n")
     assert target.read_text() == "x\n" and len(list(tmp_path.iterdir())) == 1
 
 
