@@ -9,7 +9,7 @@ Fixtures:
 * ``aprim_assert_clean(result)`` — fail the test with the campaign's summary (shrunk failures
   and their replay commands included) unless every run ended in GOAL or GIVEUP.
 
-The strategies are in :mod:`planner.strategies` (``missions()``, ``fault_plans(mission)``)::
+The strategies are in :mod:`aprim.testing.strategies` (``missions()``, ``fault_plans(mission)``)::
 
     def test_my_mission(aprim_load, aprim_campaign, aprim_assert_clean):
         result = aprim_campaign(aprim_load("missions/fetch.yaml"), runs=2000)

@@ -3,9 +3,7 @@ kinematics agree with the model."""
 
 from __future__ import annotations
 
-import ast
 import math
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -16,8 +14,6 @@ from sim.ground_truth import Tolerances, ground_truth
 from sim.mujoco_robot import MujocoRobot
 from sim.robot_model import ARM_JOINTS
 from sim.world import desk_stand, shelf_stand
-
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_at_follows_the_true_pose(ideal_robot: MujocoRobot) -> None:
@@ -137,19 +133,3 @@ def test_description_kinematics_match_the_model(ideal_robot: MujocoRobot) -> Non
 
 def test_mujoco_robot_implements_the_protocol(ideal_robot: MujocoRobot) -> None:
     assert isinstance(ideal_robot, Robot)
-
-
-def _imports(folder: str) -> set[str]:
-    out: set[str] = set()
-    for path in (ROOT / folder).rglob("*.py"):
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.Import):
-                out |= {a.name.split(".")[0] for a in node.names}
-            elif isinstance(node, ast.ImportFrom) and node.module:
-                out.add(node.module.split(".")[0])
-    return out
-
-
-def test_layering() -> None:
-    assert "sim" not in _imports("primitives") and "mujoco" not in _imports("primitives")
-    assert "planner" not in _imports("sim")

@@ -11,11 +11,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from aprim.testing.strategies import format_missions as missions
 from proofs import check
 from proofs.crosscheck import cvc5_available, cvc5_recheck, spin_available, spin_check_batch
 from proofs.export.promela import DSTEP_LIMIT, promela_batch
 from spec.model import Mission
-from spec.strategies import missions
 from tests.unit.crosscheck_helpers import proved, shipped
 
 pytestmark = pytest.mark.skipif(not spin_available(),

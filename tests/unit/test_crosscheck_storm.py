@@ -10,11 +10,11 @@ from collections import Counter
 import pytest
 from hypothesis import HealthCheck, given, settings
 
+from aprim.testing.strategies import format_missions as missions
 from proofs import check
 from proofs.crosscheck import storm_analysis, storm_available, storm_verdicts
 from proofs.rates import parse_rates
 from spec.model import Mission
-from spec.strategies import missions
 from tests.unit.crosscheck_helpers import proved, shipped
 
 pytestmark = pytest.mark.skipif(not storm_available(),

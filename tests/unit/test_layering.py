@@ -11,7 +11,12 @@ Every ``import``/``from ... import`` of our own packages is read from the source
   and ``spec`` (located errors, YAML);
 - ``planner`` never ``sim`` (nor ``backends`` or ``aprim``);
 - ``backends`` below ``aprim``: everything but ``aprim``;
-- nothing but ``aprim`` imports ``aprim``.
+- nothing but ``aprim`` imports ``aprim``;
+- ``repair`` reads ``spec`` and ``proofs`` (it edits a mission and re-checks it).
+
+Third-party packages follow the same arrows (:data:`ONLY_IN`): MuJoCo only in ``sim``, the
+solvers only where proofs are made, Hypothesis and pytest (test extras) only in the test
+helpers, so the library runs without the ``test`` extra.
 
 ``EXCEPTIONS`` lists the modules that break an arrow today, each with why; the test also fails
 when an exception is no longer needed, so the list cannot go stale.
@@ -25,7 +30,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-OURS = ("aprim", "spec", "proofs", "planner", "primitives", "sim", "backends")
+OURS = ("aprim", "spec", "proofs", "planner", "primitives", "sim", "backends", "repair")
 
 #: package -> the module prefixes it may import (besides itself).
 ALLOWED: dict[str, tuple[str, ...]] = {
@@ -36,6 +41,7 @@ ALLOWED: dict[str, tuple[str, ...]] = {
     "planner": ("spec", "proofs", "primitives"),
     "backends": ("spec", "proofs", "planner", "primitives", "sim"),
     "aprim": OURS,
+    "repair": ("spec", "proofs"),
 }
 
 #: (module, imported prefix) -> why the arrow is broken there for now.
@@ -135,3 +141,59 @@ def test_a_planted_wrong_arrow_is_caught(tmp_path: Path, pkg: str, planted: str,
     module = f"{pkg}.planted"
     names = _imports(path, module)
     assert names and not all(_allowed(pkg, n) for n in names), arrow
+
+
+# ------------------------------------------------------------------ third-party packages
+
+#: third-party top-level package -> the only modules (prefixes) that may import it.
+ONLY_IN: dict[str, tuple[str, ...]] = {
+    "mujoco": ("sim",),                                   # behind the Robot interface
+    "z3": ("proofs", "repair"),                           # spec is pure data, no solver
+    "cvc5": ("proofs",),
+    "stormpy": ("proofs",),
+    "hypothesis": ("aprim.testing",),                     # the one strategies module
+    "pytest": ("planner.pytest_plugin",),                 # the plug-in (entry point pytest11)
+}
+
+
+def _third_party(path: Path) -> set[str]:
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            found.update(a.name.split(".")[0] for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            found.add(node.module.split(".")[0])
+    return found & set(ONLY_IN)
+
+
+def _misplaced(module: str, path: Path) -> list[str]:
+    return [f"{module} imports {name}" for name in sorted(_third_party(path))
+            if not any(module == p or module.startswith(p + ".") for p in ONLY_IN[name])]
+
+
+def test_third_party_packages_stay_in_their_layer() -> None:
+    bad = [line for module, path in MODULES for line in _misplaced(module, path)]
+    assert not bad, "\n".join(bad)
+
+
+def test_each_third_party_rule_has_a_user() -> None:
+    # a rule nobody is subject to any more would hide a package that moved
+    users = {name for module, path in MODULES for name in _third_party(path)}
+    assert users == set(ONLY_IN), set(ONLY_IN) - users
+
+
+@pytest.mark.parametrize(("module", "planted"), [
+    ("primitives.planted", "import mujoco"),
+    ("spec.planted", "import z3"),
+    ("planner.planted", "from hypothesis import strategies as st"),
+    ("spec.planted", "from hypothesis import given"),
+    ("proofs.planted", "import pytest"),
+])
+def test_a_planted_third_party_import_is_caught(tmp_path: Path, module: str,
+                                                planted: str) -> None:
+    path = tmp_path / "planted.py"
+    path.write_text(f"def f() -> None:\n    {planted}\n")
+    assert _misplaced(module, path)
+    control = tmp_path / "control.py"
+    control.write_text("import numpy\n")
+    assert not _misplaced(module, control)

@@ -11,12 +11,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from aprim.testing.strategies import format_missions as missions
 from planner.model_graph import model_facts
 from proofs.markov import Analysis, analyze
 from proofs.rates import Rates, parse_rates
 from spec.errors import SpecError
 from spec.model import Mission
-from spec.strategies import missions
 from tests.unit.crosscheck_helpers import rates_for, shipped
 
 try:

@@ -8,10 +8,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from planner_helpers import book, goal_reachable
 
+from aprim.testing.strategies import missions
 from planner.compiled import CompiledMission
 from planner.model_graph import reachable_graph
 from planner.search import Planner, PlanStatus, plan
-from planner.strategies import missions
 from spec.loader import load_mission_text
 from spec.model import Outcome, OutcomeRates
 from spec.semantics import State

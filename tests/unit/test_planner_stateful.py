@@ -16,10 +16,10 @@ from hypothesis import strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, rule
 from planner_helpers import goal_reachable
 
+from aprim.testing.strategies import fault_plans, missions
 from planner.abstract_backend import AbstractBackend
 from planner.executor import Executor, RunResult, RunStatus
 from planner.model_graph import model_facts
-from planner.strategies import fault_plans, missions
 from planner.verification import Verification
 from spec.model import Mission, Outcome
 from spec.semantics import State, Step

@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 from hypothesis import HealthCheck, given, settings
 
+from aprim.testing.strategies import format_missions as missions
 from proofs import Status, check, recheck
 from proofs.traces import replay
 from spec.model import Mission
-from spec.strategies import missions
 
 _SETTINGS = settings(max_examples=500, derandomize=True, database=None, deadline=None,
                      suppress_health_check=[HealthCheck.too_slow])

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from hypothesis import HealthCheck, given, settings
 
+from aprim.testing.strategies import format_missions as missions
 from proofs.explicit import check_explicit
 from proofs.traces import replay
 from spec.model import Mission
-from spec.strategies import missions
 
 _SETTINGS = settings(max_examples=300, derandomize=True, database=None, deadline=None,
                      suppress_health_check=[HealthCheck.too_slow])

@@ -11,6 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from aprim.testing.strategies import format_missions as missions
 from proofs.certificates import recheck
 from proofs.crosscheck import spin_available
 from proofs.export.promela_ltl import exportable
@@ -20,7 +21,6 @@ from proofs.property_spin import spin_properties
 from proofs.traces import replay
 from proofs.verdict import Status
 from spec.model import Mission
-from spec.strategies import missions
 from tests.unit.property_helpers import RESPONSE, book, formulas, table1_with, with_property
 
 _SETTINGS = dict(deadline=None, derandomize=True,
