@@ -199,16 +199,14 @@ def _sim_campaign(args: argparse.Namespace, mission: Mission, world: Any, bindin
 def _markov_goal(mission: Mission, plan: object) -> float | None:
     """P(GOAL) of the absorbing Markov chain under the campaign's fault plan (30 % Fail by
     default), or None when the plan is not a set of rates or the chain is too large."""
-    from planner.fault_plans import Rates as PlanRates
     from proofs.markov import analyze
-    from proofs.rates import Rates
+    from spec.rates import Rates
 
-    plan = plan if plan is not None else PlanRates.failure(0.3)
-    if not isinstance(plan, PlanRates):
+    plan = plan if plan is not None else Rates.failure(0.3)
+    if not isinstance(plan, Rates):
         return None
-    try:
-        return float(analyze(mission, Rates(default=plan.default,
-                                            primitives=plan.primitives)).p_goal)
+    try:  # one Rates: the plan is what the analysis reads (its rows and durations are empty)
+        return float(analyze(mission, plan).p_goal)
     except Exception:  # the prediction is an extra: a chain too large leaves it out
         return None
 

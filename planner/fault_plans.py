@@ -6,7 +6,8 @@ serialisable data; :meth:`FaultPlan.source` makes the per-run chooser from a see
 
 * :class:`Schedule` — a fixed list of outcomes, one per choice point, repeated cyclically (a
   cyclic schedule can express "fail forever", so a livelock has a one-entry witness);
-* :class:`Rates` — per-primitive outcome probabilities (e.g. 30% Fail everywhere);
+* :class:`~spec.rates.Rates` — per-primitive outcome probabilities (e.g. 30% Fail everywhere;
+  the one ``Rates`` of rates files and measured rates too, re-exported here);
 * :class:`RandomSchedules` — each run draws its own short cyclic schedule: an adversarial
   search that finds retry loops no probability would ever drive.
 
@@ -30,6 +31,7 @@ from typing import Any, Protocol, Union
 
 from spec.errors import Location, SpecError
 from spec.model import Mission, Outcome, OutcomeRates, Row, RowKind
+from spec.rates import Rates, read_outcome_rates
 from spec.yaml_source import YMap, YNode, YScalar, YSeq, parse_yaml, read_yaml_file
 
 __all__ = [
@@ -69,37 +71,6 @@ class Schedule:
 
 
 @dataclass(frozen=True, slots=True)
-class Rates:
-    """Probabilities by primitive name; ``default`` for the others; else the row's own rates;
-    else every possible outcome equally likely."""
-
-    default: OutcomeRates | None = None
-    primitives: tuple[tuple[str, OutcomeRates], ...] = ()
-
-    @staticmethod
-    def failure(p_fail: float, p_giveup: float = 0.0) -> Rates:
-        """The same failure probability for every primitive."""
-        return Rates(OutcomeRates(1.0 - p_fail - p_giveup, p_fail, p_giveup))
-
-    def for_primitive(self, name: str) -> OutcomeRates | None:
-        for n, r in self.primitives:
-            if n == name:
-                return r
-        return self.default
-
-    def as_mapping(self, names: Sequence[str]) -> dict[str, OutcomeRates]:
-        out = {}
-        for n in names:
-            r = self.for_primitive(n)
-            if r is not None:
-                out[n] = r
-        return out
-
-    def source(self, rng: random.Random, memo: Memo | None = None) -> FaultSource:
-        return _RatesSource(self, rng, {} if memo is None else memo)
-
-
-@dataclass(frozen=True, slots=True)
 class RandomSchedules:
     """Each run draws a cyclic schedule of 1..max_length outcomes from ``outcomes``."""
 
@@ -126,38 +97,6 @@ class _ScheduleSource:
             want = self.outcomes[self.i % n]
         self.i += 1
         return want if want in possible else possible[0]
-
-
-class _RatesSource:
-    def __init__(self, plan: Rates, rng: random.Random, memo: Memo) -> None:
-        self.plan, self.rng = plan, rng
-        self._cache: dict[tuple[int, tuple[Outcome, ...]],
-                          tuple[tuple[Outcome, ...], tuple[float, ...]]] = memo.setdefault(
-            ("rates", plan), {})
-
-    def choose(self, row: Row, possible: tuple[Outcome, ...]) -> Outcome:
-        key = (row.id, possible)
-        got = self._cache.get(key)
-        if got is None:
-            rates = self.plan.for_primitive(row.primitive) or row.rates
-            weights = [rates.of(o) if rates else 1.0 for o in possible]
-            total = sum(weights)
-            if total <= 0.0:
-                got = ((possible[0],), (1.0,))
-            else:
-                acc, cum = 0.0, []
-                for w in weights:
-                    acc += w / total
-                    cum.append(acc)
-                cum[-1] = 1.0
-                got = (possible, tuple(cum))
-            self._cache[key] = got
-        outcomes, cum_weights = got
-        r = self.rng.random()
-        for o, c in zip(outcomes, cum_weights):
-            if r < c:
-                return o
-        return outcomes[-1]
 
 
 # ---------------------------------------------------------------- text forms
@@ -239,22 +178,6 @@ class _Reader:
             raise self.err(node, field, "an empty schedule (expected at least one outcome)")
         return tuple(out)
 
-    def rates(self, node: YNode, field: str) -> OutcomeRates:
-        m = self.mapping(node, field, {"ok", "fail", "giveup"})
-        got = {}
-        for key in ("ok", "fail", "giveup"):
-            v = m.get(key)
-            if v is None:
-                got[key] = 0.0
-                continue
-            if not isinstance(v, YScalar) or isinstance(v.value, bool) \
-                    or not isinstance(v.value, (int, float)) or not 0.0 <= float(v.value) <= 1.0:
-                raise self.err(v, f"{field}.{key}", "expected a probability within 0..1")
-            got[key] = float(v.value)
-        if abs(sum(got.values()) - 1.0) > 1e-6:
-            raise self.err(m, field, f"probabilities sum to {sum(got.values()):g}, not 1")
-        return OutcomeRates(got["ok"], got["fail"], got["giveup"])
-
     def plan(self, node: YNode) -> FaultPlan:
         if not isinstance(node, YMap):
             raise self.err(node, "", "a fault plan is a mapping with a 'kind'")
@@ -277,7 +200,7 @@ class _Reader:
         if kind == "rates":
             m = self.mapping(node, "", {"kind", "default", "primitives"})
             d = m.get("default")
-            default = None if d is None else self.rates(d, "default")
+            default = None if d is None else read_outcome_rates(d, self.f("default"))
             prims: list[tuple[str, OutcomeRates]] = []
             p = m.get("primitives")
             if p is not None:
@@ -288,7 +211,8 @@ class _Reader:
                         raise SpecError(k.loc, self.f(f"primitives.{k.value}"),
                                         f"the mission runs no primitive {k.value!r} (it "
                                         f"runs: {', '.join(sorted(self.known))})")
-                    prims.append((str(k.value), self.rates(v, f"primitives.{k.value}")))
+                    field = self.f(f"primitives.{k.value}")
+                    prims.append((str(k.value), read_outcome_rates(v, field)))
             return Rates(default, tuple(prims))
         if kind == "random-schedules":
             m = self.mapping(node, "", {"kind", "max_length", "outcomes"})

@@ -19,93 +19,24 @@ only: a decision row without rates of its own follows its guards, uniformly amon
 outcomes they leave possible). Durations: the
 file's ``row_durations``, ``durations``, then the mission's. Missing outcomes count 0; the
 three must sum to 1 (within 1e-6). Every error is a located :class:`SpecError`.
+
+:class:`~spec.rates.Rates` itself, and the reader of each ``{ok, fail, giveup}`` block, are
+``spec.rates``'s (one class for rates files, fault plans and measured rates).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
-from spec.errors import UNKNOWN_LOCATION, Location, SpecError
-from spec.model import Mission, OutcomeRates, Row, RowKind
+from spec.errors import Location, SpecError
+from spec.model import OutcomeRates
+from spec.rates import Rates, read_outcome_rates
 from spec.yaml_source import YMap, YNode, YScalar, parse_yaml, read_yaml_file
 
 __all__ = ["Rates", "load_rates", "parse_rates"]
 
 _TOP = ("kind", "default", "primitives", "rows", "durations", "row_durations")
-
-
-@dataclass(frozen=True, slots=True)
-class Rates:
-    """Outcome probabilities and durations from a rates file (all parts optional)."""
-
-    default: OutcomeRates | None = None
-    primitives: tuple[tuple[str, OutcomeRates], ...] = ()
-    rows: tuple[tuple[int, OutcomeRates], ...] = ()
-    durations: tuple[tuple[str, float], ...] = ()
-    row_durations: tuple[tuple[int, float], ...] = ()
-    #: where each primitive name / row id was written, for :meth:`validate`
-    locations: tuple[tuple[str, Location], ...] = ()
-
-    def for_row(self, row: Row) -> OutcomeRates | None:
-        """The row's outcome rates by the precedence in the module docstring (None: none)."""
-        for rid, r in self.rows:
-            if rid == row.id:
-                return r
-        for name, r in self.primitives:
-            if name == row.primitive:
-                return r
-        if row.rates is not None:
-            return row.rates
-        return self.default if row.kind is RowKind.ACTION else None
-
-    def weights(self, row: Row) -> tuple[float, float, float]:
-        """(ok, fail, giveup) weights of ``row``: its rates, or 1, 1, 1 on a decision row
-        without rates (its guards decide; if several outcomes are possible, uniformly).
-
-        Raises:
-            SpecError: an action row has no rates anywhere (located at the row).
-        """
-        r = self.for_row(row)
-        if r is not None:
-            return (r.ok, r.fail, r.giveup)
-        if row.kind is not RowKind.ACTION:
-            return (1.0, 1.0, 1.0)
-        raise SpecError(row.loc, f"row {row.id} ({row.label}).rates",
-                        f"no outcome rates for row {row.id} ({row.label}): give them in the "
-                        "mission (rates, or the row's rates) or in the rates file")
-
-    def duration(self, row: Row) -> float | None:
-        for rid, d in self.row_durations:
-            if rid == row.id:
-                return d
-        for name, d in self.durations:
-            if name == row.primitive:
-                return d
-        return row.duration
-
-    def validate(self, mission: Mission) -> None:
-        """Every row id and primitive the file names exists in ``mission``.
-
-        Raises:
-            SpecError: at the first unknown name, located in the rates file.
-        """
-        prims = {r.primitive for r in mission.rows}
-        where = dict(self.locations)
-        for field, names in (("primitives", [n for n, _ in self.primitives]),
-                             ("durations", [n for n, _ in self.durations])):
-            for n in names:
-                if n not in prims:
-                    raise SpecError(where.get(f"{field}.{n}", UNKNOWN_LOCATION),
-                                    f"{field}.{n}",
-                                    f"mission {mission.name} has no primitive {n}")
-        for field, ids in (("rows", [i for i, _ in self.rows]),
-                           ("row_durations", [i for i, _ in self.row_durations])):
-            for i in ids:
-                if not mission.has_row(i):
-                    raise SpecError(where.get(f"{field}.{i}", UNKNOWN_LOCATION),
-                                    f"{field}.{i}", f"mission {mission.name} has no row {i}")
 
 
 def _err(node: YNode, field: str, message: str) -> SpecError:
@@ -123,23 +54,6 @@ def _mapping(node: YNode, field: str) -> YMap:
     if not isinstance(node, YMap):
         raise _err(node, field, "expected a mapping")
     return node
-
-
-def _outcome_rates(node: YNode, field: str) -> OutcomeRates:
-    m = _mapping(node, field)
-    got = {"ok": 0.0, "fail": 0.0, "giveup": 0.0}
-    for k, v in m.items:
-        if k.value not in got:
-            raise SpecError(k.loc, f"{field}.{k.value}", "unknown outcome (expected ok, fail "
-                                                        "or giveup)")
-        p = _number(v, f"{field}.{k.value}")
-        if not 0.0 <= p <= 1.0:
-            raise _err(v, f"{field}.{k.value}", "a probability must be within 0..1")
-        got[str(k.value)] = p
-    total = sum(got.values())
-    if abs(total - 1.0) > 1e-6:
-        raise _err(m, field, f"probabilities sum to {total:g}, not 1")
-    return OutcomeRates(got["ok"], got["fail"], got["giveup"])
 
 
 def _row_id(key: YScalar, field: str) -> int:
@@ -171,18 +85,18 @@ def _rates(root: YNode) -> Rates:
         raise _err(kind, "kind", "a rates file has kind 'rates'")
     locs: list[tuple[str, Location]] = []
     d = top.get("default")
-    default = None if d is None else _outcome_rates(d, "default")
+    default = None if d is None else read_outcome_rates(d, "default")
     prims: list[tuple[str, OutcomeRates]] = []
     rows: list[tuple[int, OutcomeRates]] = []
     durs: list[tuple[str, float]] = []
     row_durs: list[tuple[int, float]] = []
     if (p := top.get("primitives")) is not None:
         for k, v in _mapping(p, "primitives").items:
-            prims.append((str(k.value), _outcome_rates(v, f"primitives.{k.value}")))
+            prims.append((str(k.value), read_outcome_rates(v, f"primitives.{k.value}")))
             locs.append((f"primitives.{k.value}", k.loc))
     if (r := top.get("rows")) is not None:
         for k, v in _mapping(r, "rows").items:
-            rows.append((_row_id(k, "rows"), _outcome_rates(v, f"rows.{k.value}")))
+            rows.append((_row_id(k, "rows"), read_outcome_rates(v, f"rows.{k.value}")))
             locs.append((f"rows.{k.value}", k.loc))
     if (du := top.get("durations")) is not None:
         for k, v in _mapping(du, "durations").items:

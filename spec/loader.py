@@ -24,7 +24,9 @@ from spec.model import (
     VarType,
 )
 from spec.properties import Property, parse_formula, run_atom_types
+from spec.rates import read_outcome_rates
 from spec.yaml_source import YMap, YNode, YScalar, YSeq, parse_yaml, read_yaml_file
+from spec.yaml_source import kind_of as _kind
 
 __all__ = ["MAX_INT_RANGE", "MAX_ROWS", "load_mission", "load_mission_text"]
 
@@ -55,19 +57,6 @@ def load_mission(path: str | Path) -> Mission:
 def load_mission_text(text: str | bytes, file: str = "<text>") -> Mission:
     """Load a mission from YAML text (``file`` names it in errors)."""
     return _MissionBuilder(file).build(parse_yaml(text, file))
-
-
-def _kind(node: YNode) -> str:
-    if isinstance(node, YMap):
-        return "a mapping"
-    if isinstance(node, YSeq):
-        return "a list"
-    v = node.value
-    if v is None:
-        return "nothing"
-    return {bool: "a boolean", int: "an integer", float: "a number", str: "text"}.get(
-        type(v), type(v).__name__
-    )
 
 
 def _row_name(item: YNode, index: int) -> str:
@@ -282,18 +271,7 @@ class _MissionBuilder:
         return Variable(name, vtype, init, physical, node.loc)
 
     def rates(self, node: YNode, field: str) -> OutcomeRates:
-        m = self.mapping(node, field)
-        self.check_keys(m, {"ok", "fail", "giveup"}, field)
-        got = {}
-        for key in ("ok", "fail", "giveup"):
-            v = m.get(key)
-            got[key] = 0.0 if v is None else self.number(v, f"{field}.{key}")
-            if not 0.0 <= got[key] <= 1.0:
-                raise self.err(v or m, f"{field}.{key}", "a probability must be within 0..1")
-        total = sum(got.values())
-        if abs(total - 1.0) > 1e-6:
-            raise self.err(m, field, f"probabilities sum to {total:g}, not 1")
-        return OutcomeRates(got["ok"], got["fail"], got["giveup"])
+        return read_outcome_rates(node, field)
 
     def primitive_rates(self, node: YNode | None) -> dict[str, OutcomeRates]:
         if node is None:

@@ -23,6 +23,7 @@ __all__ = [
     "YNode",
     "YScalar",
     "YSeq",
+    "kind_of",
     "parse_yaml",
     "read_yaml_file",
 ]
@@ -222,3 +223,17 @@ def read_yaml_file(path: str | Path) -> YNode:
     except OSError as exc:
         raise SpecError(Location(name), "", f"cannot read: {exc.strerror or exc}") from None
     return parse_yaml(data, name)
+
+
+def kind_of(node: YNode) -> str:
+    """How an error names what was found instead: ``a mapping``, ``a list``, ``a boolean``..."""
+    if isinstance(node, YMap):
+        return "a mapping"
+    if isinstance(node, YSeq):
+        return "a list"
+    v = node.value
+    if v is None:
+        return "nothing"
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "text"}.get(
+        type(v), type(v).__name__
+    )
