@@ -9,6 +9,9 @@ and nothing else; ``run`` drives the hooks and guarantees the seed's three endin
   path, no book where the model says); RUNNING means "carry on", FAIL aborts, GIVEUP stops.
 * ``restore()`` — after a Fail, bring the robot back to the state it started in; returning
   ``Status.GIVEUP`` instead of None says it could not, and the run ends in Give up.
+* ``terminate(outcome)`` — always called once, last of the motion hooks, with how the run
+  ended (after ``restore``; also with GIVEUP when a hook raised, before the error goes on):
+  the place to stop all motion on a Give up, py_trees' ``terminate(new_status)``.
 
 A hook that returns something other than a :class:`Status` is a :class:`TypeError`, never a
 silent conversion. The base knows nothing about MuJoCo or any robot; subclasses get their robot
@@ -98,6 +101,25 @@ class ActionPrimitive(ABC):
         """Drive the primitive to Success, Fail (after restoring) or Give up."""
         if type(call) is not Call and not isinstance(call, Call):
             raise TypeError(f"run() takes a Call, not {type(call).__name__}")
+        try:
+            status, ticks, message, restored = self.__drive(call)
+        except BaseException:
+            self.terminate(Outcome.GIVEUP)  # a broken hook: all motion stops, the error goes on
+            raise
+        outcome = _OUTCOME[status]
+        self.terminate(outcome)
+        knowledge = self.learned()
+        if type(knowledge) is not dict and not isinstance(knowledge, Mapping):
+            raise TypeError(f"learned() must return a mapping, not {type(knowledge).__name__}")
+        sim_time = self.elapsed()
+        if type(sim_time) is not float and (not isinstance(sim_time, (int, float))
+                                            or isinstance(sim_time, bool)):
+            raise TypeError(f"elapsed() must return seconds, not {type(sim_time).__name__}")
+        return PrimitiveResult(outcome, ticks, message or self.feedback(),
+                               knowledge, restored, float(sim_time))
+
+    def __drive(self, call: Call) -> tuple[Status, int, str, bool]:
+        """start, the tick loop with the monitor, and restore after a Fail."""
         self.start(call)
         ticks = 0
         message = ""
@@ -129,15 +151,7 @@ class ActionPrimitive(ABC):
                 raise TypeError(f"restore() must return None or Status.GIVEUP, not {back!r}")
             else:
                 restored = True
-        knowledge = self.learned()
-        if type(knowledge) is not dict and not isinstance(knowledge, Mapping):
-            raise TypeError(f"learned() must return a mapping, not {type(knowledge).__name__}")
-        sim_time = self.elapsed()
-        if type(sim_time) is not float and (not isinstance(sim_time, (int, float))
-                                            or isinstance(sim_time, bool)):
-            raise TypeError(f"elapsed() must return seconds, not {type(sim_time).__name__}")
-        return PrimitiveResult(_OUTCOME[status], ticks, message or self.feedback(),
-                               knowledge, restored, float(sim_time))
+        return status, ticks, message, restored
 
     # ------------------------------------------------------------ hooks
 
@@ -161,6 +175,11 @@ class ActionPrimitive(ABC):
         a timeout) stops all motion and returns :attr:`Status.GIVEUP`: the run then ends in
         Give up, not Fail, since a Fail promises the start state.
         """
+
+    def terminate(self, outcome: Outcome) -> None:
+        """The run has ended in ``outcome`` (after any restore): stop what must stop. On
+        GIVEUP all motion stops (the seed's third ending). Default: nothing to do."""
+        return None
 
     def learned(self) -> Mapping[str, Value]:
         """Knowledge variables this run established (default: nothing)."""

@@ -23,6 +23,7 @@ from typing import Literal
 
 from primitives.base import ActionPrimitive, Call, Status
 from spec.expr import Value
+from spec.model import Outcome
 
 __all__ = ["ForcedFailure", "ForcedPattern", "Injected", "Injector"]
 
@@ -144,9 +145,13 @@ class Injected(ActionPrimitive):
         return self.inner.monitor()
 
     def _status(self) -> Status:
-        if self._forced == "giveup" and self._stop is not None:
-            self._stop()
         return Status.FAIL if self._forced == "fail" else Status.GIVEUP
+
+    def terminate(self, outcome: Outcome) -> None:
+        assert self.inner is not None
+        self.inner.terminate(outcome)
+        if self._forced == "giveup" and self._stop is not None:  # a forced Give up: all
+            self._stop()                                           # motion stops
 
     def restore(self) -> Status | None:
         assert self.inner is not None

@@ -135,3 +135,77 @@ def test_restore_that_cannot_return_gives_up() -> None:
 def test_restore_returning_anything_else_is_type_error(bad: object) -> None:
     with pytest.raises(TypeError, match="restore"):
         CannotReturn([Status.FAIL], bad).run(CALL)
+
+
+class Recording(Scripted):
+    """Records every hook call in order, terminate's outcome included."""
+
+    def __init__(self, steps: list[object], **kw: object) -> None:
+        super().__init__(steps, **kw)  # type: ignore[arg-type]
+        self.calls: list[str] = []
+
+    def restore(self) -> None:
+        self.calls.append("restore")
+
+    def terminate(self, outcome: Outcome) -> None:
+        self.calls.append(f"terminate:{outcome.value}")
+
+    def learned(self) -> dict[str, object]:
+        self.calls.append("learned")
+        return {}
+
+
+@pytest.mark.parametrize(("steps", "surprise_at", "ending", "calls"), [
+    ([Status.RUNNING, Status.SUCCESS], -1, Outcome.OK, ["terminate:ok", "learned"]),
+    ([Status.FAIL], -1, Outcome.FAIL, ["restore", "terminate:fail", "learned"]),
+    ([Status.GIVEUP], -1, Outcome.GIVEUP, ["terminate:giveup", "learned"]),
+    ([Status.RUNNING], 2, Outcome.FAIL, ["restore", "terminate:fail", "learned"]),
+])
+def test_terminate_is_called_once_with_the_ending_after_restore(
+        steps: list[object], surprise_at: int, ending: Outcome, calls: list[str]) -> None:
+    p = Recording(steps, surprise_at=surprise_at)
+    assert p.run(CALL).outcome is ending
+    assert p.calls == calls
+
+
+def test_terminate_sees_giveup_when_restore_cannot_return_or_ticks_run_out() -> None:
+    class Stuck(Recording):
+        def restore(self) -> Status:  # type: ignore[override]
+            self.calls.append("restore")
+            return Status.GIVEUP
+
+    p = Stuck([Status.FAIL])
+    assert p.run(CALL).outcome is Outcome.GIVEUP
+    assert p.calls == ["restore", "terminate:giveup", "learned"]
+    q = Recording([Status.RUNNING])
+    q.max_ticks = 5
+    assert q.run(CALL).outcome is Outcome.GIVEUP and q.calls == ["terminate:giveup", "learned"]
+
+
+def test_a_hook_that_raises_still_stops_all_motion() -> None:
+    p = Recording(["not a status"])
+    with pytest.raises(TypeError, match="step"):
+        p.run(CALL)
+    assert p.calls == ["terminate:giveup"]  # motion stopped; nothing learned from a crash
+
+
+@pytest.mark.parametrize(("forced", "ending", "stopped"), [
+    ("giveup", Outcome.GIVEUP, 1), ("fail", Outcome.FAIL, 0)])
+def test_a_forced_ending_reaches_the_inner_primitives_terminate(
+        forced: str, ending: Outcome, stopped: int) -> None:
+    from sim.injection import ForcedPattern, Injected, Injector
+
+    clock = [0.0]
+    inner = Recording([Status.RUNNING])
+    stops: list[float] = []
+
+    def step_clock() -> float:
+        clock[0] += 0.1
+        return clock[0]
+
+    injector = Injector(step_clock, pattern=ForcedPattern((forced,), after=0.5))  # type: ignore
+    wrapped = Injected(lambda _: inner, injector, stop=lambda: stops.append(clock[0]))
+    r = wrapped.run(CALL)
+    assert r.outcome is ending and "forced" in r.message
+    assert inner.calls[-2:] == [f"terminate:{ending.value}", "learned"]
+    assert len(stops) == stopped  # a forced Give up stops all motion, a forced Fail restores
