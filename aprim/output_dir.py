@@ -111,8 +111,29 @@ def _mode_of(path: Path, force: bool, given: str, flag: str) -> OutputMode:
         return OutputMode.OURS
     if force:
         return OutputMode.MERGE
+    older = _older_output(path)
+    if older is not None:
+        raise SpecError(_ARGS, flag, f"{given} looks like the output of an older aprim ({older} "
+                        f"but no {MANIFEST}); aprim replaces only directories it marked as its "
+                        "own: move or remove it, or choose another directory")
     raise SpecError(_ARGS, flag, f"{given} holds files aprim did not write; choose another "
                     "directory, or pass --force to add aprim's files to it (others are kept)")
+
+
+#: files every aprim output directory has held, before the manifest existed
+_OLDER_MARKERS = ("run.json", "report.json", "campaign.json", "trace.jsonl")
+
+
+def _older_output(path: Path) -> str | None:
+    """The file that makes ``path`` look like an older aprim's output (written before the
+    manifest), or None. Only a message depends on it: without a manifest nothing is replaced,
+    since a user's directory may look the same."""
+    if (path / MANIFEST).exists():
+        return None
+    for name in _OLDER_MARKERS:
+        if (path / name).is_file():
+            return name
+    return None
 
 
 def claim_output_dir(out: str | os.PathLike[str], *, force: bool = False,
@@ -196,6 +217,13 @@ def _publish(tmp: Path, target: OutputTarget) -> None:
             (tmp / MANIFEST).unlink(missing_ok=True)
             clash = _first_clash(tmp, path)  # --force adds files; it never replaces a user's
             if clash is not None:
+                older = _older_output(path)
+                if older is not None:
+                    raise SpecError(_ARGS, target.flag, f"{clash} is already there and aprim "
+                                    f"cannot tell it wrote it ({target.given} looks like the "
+                                    f"output of an older aprim, with no {MANIFEST}); nothing "
+                                    "was written: move or remove it, or choose another "
+                                    "directory")
                 raise SpecError(_ARGS, target.flag, f"{clash} is already there and aprim did "
                                 "not write it; nothing was written (choose another directory)")
             _merge_into(tmp, path)
