@@ -8,8 +8,10 @@ from proofs import Certificate, check
 from proofs.crosscheck import cvc5_available, cvc5_check_script, cvc5_recheck
 from tests.unit.crosscheck_helpers import shipped
 
-pytestmark = pytest.mark.skipif(not cvc5_available(),
-                                reason="the cvc5 Python package is not installed (pip install cvc5)")
+# an external tool: `make test` runs these, `make test-fast` skips them
+pytestmark = [pytest.mark.crosscheck,
+              pytest.mark.skipif(not cvc5_available(),
+                                 reason="the cvc5 Python package is not installed (pip install cvc5)")]
 
 
 def test_every_certificate_of_the_shipped_missions_is_unsat() -> None:

@@ -18,8 +18,10 @@ from proofs.export.promela import DSTEP_LIMIT, promela_batch
 from spec.model import Mission
 from tests.unit.crosscheck_helpers import proved, shipped
 
-pytestmark = pytest.mark.skipif(not spin_available(),
-                                reason="SPIN needs 'spin' and 'gcc' (apt-get install spin gcc)")
+# an external tool: `make test` runs these, `make test-fast` skips them
+pytestmark = [pytest.mark.crosscheck,
+              pytest.mark.skipif(not spin_available(),
+                                 reason="SPIN needs 'spin' and 'gcc' (apt-get install spin gcc)")]
 
 _FAST = {"depth": 200_000, "hash_bits": 18, "optimize": "-O0"}
 

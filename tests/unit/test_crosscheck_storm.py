@@ -17,8 +17,10 @@ from proofs.rates import parse_rates
 from spec.model import Mission
 from tests.unit.crosscheck_helpers import proved, shipped
 
-pytestmark = pytest.mark.skipif(not storm_available(),
-                                reason="stormpy is not installed (pip install stormpy)")
+# an external tool: `make test` runs these, `make test-fast` skips them
+pytestmark = [pytest.mark.crosscheck,
+              pytest.mark.skipif(not storm_available(),
+                                 reason="stormpy is not installed (pip install stormpy)")]
 
 
 def _agree(mission: Mission, engine: str) -> tuple[bool, bool]:

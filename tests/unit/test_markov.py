@@ -26,6 +26,7 @@ except ImportError:  # pragma: no cover - the module itself needs nothing option
     HAVE_STORM = False
 
 needs_storm = pytest.mark.skipif(not HAVE_STORM, reason="stormpy is not installed")
+crosscheck = pytest.mark.crosscheck  # Storm: make test runs it, make test-fast skips it
 
 BOOK_RATES = """\
 default: {ok: 0.8, fail: 0.15, giveup: 0.05}
@@ -56,6 +57,7 @@ def _agree_with_storm(mission: Mission, rates: Rates) -> Analysis:
 
 
 @needs_storm
+@crosscheck
 def test_shipped_missions_agree_with_storm() -> None:
     rates = parse_rates(BOOK_RATES)
     for m in shipped():
@@ -74,6 +76,7 @@ def test_shipped_missions_agree_with_storm() -> None:
 
 @pytest.mark.slow  # long: make test runs it, make test-fast skips it
 @needs_storm
+@crosscheck
 def test_random_missions_agree_with_storm() -> None:
     kinds = {"forever": 0, "stuck": 0, "finite": 0}
 
