@@ -217,7 +217,7 @@ def test_without_landmarks_the_same_drive_misses_the_tolerance(office: World,
     assert legs[0][1] is Outcome.OK and legs[0][2] > 2 * POS_TOL
 
 
-@pytest.mark.parametrize("seed", [2, *(pytest.param(s, marks=pytest.mark.slow) for s in range(3, 9))])
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) for s in range(2, 9)])
 def test_arrival_under_slip_more_seeds(office: World, office_rgvg: Rgvg, seed: int) -> None:
     tour = (("TARGET_POS", 2), ("TARGET_POS", 0), ("TARGET_POS", 1), ("GOAL", None),
             ("START", None))

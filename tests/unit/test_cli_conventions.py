@@ -74,6 +74,7 @@ def test_replay_prints_json(tmp_path: Path) -> None:
     assert json.loads(r.stdout)["status"] == "identical"
 
 
+@pytest.mark.slow  # check --out writes every certificate and the SMT-LIB of book_fetch
 def test_a_proved_missions_trace_is_written_as_a_witness(tmp_path: Path) -> None:
     r = _aprim("check", "book_fetch", "--out", "cert", cwd=tmp_path)
     assert r.returncode == 0, r.stderr

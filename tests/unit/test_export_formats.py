@@ -23,9 +23,16 @@ def _mission(name: str):  # type: ignore[no-untyped-def]
 
 def test_every_text_format_of_every_shipped_mission() -> None:
     for m in shipped():
-        for fmt in ("promela", "prism", "mdp", "smtlib", "dot"):
+        for fmt in ("promela", "prism", "mdp", "dot"):
             text = export(m, fmt)
             assert isinstance(text, str) and m.name in text, fmt
+
+
+@pytest.mark.slow  # the SMT-LIB encoding of fetch_two alone takes ~13 s of CPU
+def test_smtlib_of_every_shipped_mission() -> None:
+    for m in shipped():
+        text = export(m, "smtlib")
+        assert isinstance(text, str) and m.name in text
 
 
 def test_promela_has_one_location_per_row_and_both_claims() -> None:
@@ -56,12 +63,18 @@ rows:
     assert "\nmdp\n" in str(export(rated, "mdp"))
 
 
-def test_smtlib_text_is_one_valid_script_per_obligation() -> None:
-    m = _mission("book_fetch")
+@pytest.mark.parametrize(("name", "obligations"), [
+    ("book_fetch_table1", ["reachable", "no-stuck", "termination", "goal"]),
+    pytest.param("book_fetch", ["reachable", "no-stuck", "termination", "goal",
+                                "invariant:hand_empty_or_holding_book"],
+                 marks=pytest.mark.slow),  # its encoding takes ~5 s of CPU
+])
+def test_smtlib_text_is_one_valid_script_per_obligation(name: str,
+                                                        obligations: list[str]) -> None:
+    m = _mission(name)
     text = str(export(m, "smtlib"))
     names = re.findall(r"; ==== obligation (\S+)", text)
-    assert names == ["reachable", "no-stuck", "termination", "goal",
-                     "invariant:hand_empty_or_holding_book"]
+    assert names == obligations
     for part in text.split("(reset)\n"):
         s = z3.Solver()
         s.from_string(part)  # parses as SMT-LIB2

@@ -61,12 +61,17 @@ def test_giveup_is_recorded_not_held_to_the_frame_rule() -> None:
     assert "elsewhere" in giveup.message and "not held to the frame rule" in giveup.message
 
 
+@pytest.mark.slow  # 2,000 abstract runs, for a 3.5-point agreement
 def test_markov_prediction_matches_an_abstract_campaign() -> None:
     m = _book()
     rates = ObservedRates({}, {p: {"ok": 7, "fail": 3} for p in PRIMS}, {}, {})
     predicted = predicted_goal_rate(m, rates)
     observed = run_campaign(m, 2000, seed=2, fault_plan=Rates.failure(0.3))
     assert abs(predicted - observed.goal_rate) < 0.035, (predicted, observed.goal_rate)
+
+
+def test_markov_prediction_at_the_extremes() -> None:
+    m = _book()
     assert predicted_goal_rate(m, ObservedRates({}, {}, {}, {})) == pytest.approx(1.0)
     never = ObservedRates({}, {"SEARCH": {"fail": 1}}, {}, {})
     assert predicted_goal_rate(m, never) == pytest.approx(0.0)

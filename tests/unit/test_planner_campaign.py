@@ -7,6 +7,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 from planner_helpers import book, book_without_budget, oracle_checker
+from tiers import examples
 
 from planner.campaign import run_campaign, wilson
 from planner.campaign_runs import run_seeds
@@ -36,19 +37,21 @@ def test_chunk_ranges_cover_exactly() -> None:
         assert all(a[1] == b[0] for a, b in zip(chunks, chunks[1:]))
 
 
-def test_one_and_two_workers_agree() -> None:
+@pytest.mark.parametrize("runs", examples(fast=240, full=1200))
+def test_one_and_two_workers_agree(runs: int) -> None:
     m = book()
-    one = run_campaign(m, 1200, seed=9, workers=1, checker=oracle_checker)
-    two = run_campaign(m, 1200, seed=9, workers=2, checker=oracle_checker)
-    assert one.runs == 1200 and one.verified
+    one = run_campaign(m, runs, seed=9, workers=1, checker=oracle_checker)
+    two = run_campaign(m, runs, seed=9, workers=2, checker=oracle_checker)
+    assert one.runs == runs and one.verified
     _same(one.to_dict(), two.to_dict())
 
 
-def test_summary_and_outputs() -> None:
+@pytest.mark.parametrize("runs", examples(fast=200, full=800))
+def test_summary_and_outputs(runs: int) -> None:
     m = book()
-    r = run_campaign(m, 800, seed=1, checker=oracle_checker,
+    r = run_campaign(m, runs, seed=1, checker=oracle_checker,
                      fault_plan=Rates.failure(0.3, 0.02))
-    assert r.count(RunStatus.GOAL) + r.count(RunStatus.GIVEUP) == 800
+    assert r.count(RunStatus.GOAL) + r.count(RunStatus.GIVEUP) == runs
     lo, hi = r.goal_interval
     assert lo < r.goal_rate < hi
     text = r.summary_text()
@@ -58,9 +61,9 @@ def test_summary_and_outputs() -> None:
     suite = ET.fromstring(r.to_junit())
     assert suite.tag == "testsuite" and suite.get("failures") == "0"
     progress: list[tuple[int, int]] = []
-    run_campaign(m, 300, seed=1, checker=oracle_checker, progress=lambda d, t:
+    run_campaign(m, 100, seed=1, checker=oracle_checker, progress=lambda d, t:
                  progress.append((d, t)))
-    assert progress[-1] == (300, 300)
+    assert progress[-1] == (100, 100)
 
 
 def test_refused_campaign() -> None:

@@ -4,19 +4,25 @@ from __future__ import annotations
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from tiers import examples
 
 from aprim.testing.strategies import format_missions as missions
 from proofs import Status, check, recheck
 from proofs.traces import replay
 from spec.model import Mission
 
-_SETTINGS = settings(max_examples=500, derandomize=True, database=None, deadline=None,
-                     suppress_health_check=[HealthCheck.too_slow])
+
+def _settings(examples: int) -> settings:
+    return settings(max_examples=examples, derandomize=True, database=None, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
 
 
-@_SETTINGS
-@given(missions(max_rows=5))
-def test_z3_agrees_with_explicit(mission: Mission) -> None:
+@pytest.mark.parametrize("examples", examples(fast=40, full=500))
+def test_z3_agrees_with_explicit(examples: int) -> None:
+    _settings(examples)(given(missions(max_rows=5))(_z3_agrees_with_explicit))()
+
+
+def _z3_agrees_with_explicit(mission: Mission) -> None:
     z = check(mission, engine="z3")
     e = check(mission, engine="explicit")
     assert [v.obligation for v in z.verdicts] == [v.obligation for v in e.verdicts]
@@ -30,14 +36,13 @@ def test_z3_agrees_with_explicit(mission: Mission) -> None:
     assert set(z.warnings) <= set(e.warnings)
 
 
-_SYMBOLIC = settings(max_examples=30, derandomize=True, database=None, deadline=None,
-                     suppress_health_check=[HealthCheck.too_slow])
-
-
-@_SYMBOLIC
-@given(missions(max_rows=4))
-def test_symbolic_path_agrees_with_explicit(mission: Mission) -> None:
+@pytest.mark.parametrize("examples", examples(fast=6, full=30))
+def test_symbolic_path_agrees_with_explicit(examples: int) -> None:
     """The all-Spacer path (taken when the value graph is too big) agrees as well."""
+    _settings(examples)(given(missions(max_rows=4))(_symbolic_agrees))()
+
+
+def _symbolic_agrees(mission: Mission) -> None:
     import proofs.z3_engine as engine
 
     saved = engine.MAX_VALUE_NODES
@@ -77,14 +82,17 @@ def _agree_without_unknown(mission: Mission, symbolic: bool) -> None:
             assert recheck(zv.certificate), zv.obligation
 
 
-@_VARIABLE_FREE
-@given(missions(max_rows=4, max_vars=0, min_vars=0))
-def test_variable_free_missions_are_decided(mission: Mission) -> None:
+@pytest.mark.parametrize("examples", examples(fast=20, full=100))
+def test_variable_free_missions_are_decided(examples: int) -> None:
     """Regression (#20 fix 3): with no variables every predicate is nullary, and Spacer folds
     the START fact (and others) out of the derivations it reports; the z3 engine must still
     decide every obligation, 0 UNKNOWN, in agreement with the explicit engine."""
-    assert not mission.variables
-    _agree_without_unknown(mission, symbolic=False)
+
+    def decided(mission: Mission) -> None:
+        assert not mission.variables
+        _agree_without_unknown(mission, symbolic=False)
+
+    _settings(examples)(given(missions(max_rows=4, max_vars=0, min_vars=0))(decided))()
 
 
 @pytest.mark.slow

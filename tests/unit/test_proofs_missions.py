@@ -123,14 +123,16 @@ def test_explicit_state_cap_gives_unknown(book: Mission) -> None:
     assert "state cap" in result.verdicts[2].message
 
 
-def test_smtlib_export_solves(book: Mission, table1: Mission) -> None:
+@pytest.mark.parametrize("name", ["table1", pytest.param("book", marks=pytest.mark.slow)])
+def test_smtlib_export_solves(book: Mission, table1: Mission, name: str) -> None:
+    # the book mission's five Horn problems take z3 ~10 s: the slow tier solves them
     expected = {
         "book": {"reachable": z3.unsat, "no-stuck": z3.sat, "termination": z3.sat,
                  "goal": z3.sat, "invariant:hand_empty_or_holding_book": z3.sat},
         "table1": {"reachable": z3.unsat, "no-stuck": z3.unsat, "termination": z3.unsat,
                    "goal": z3.sat},
     }
-    for name, mission in (("book", book), ("table1", table1)):
+    for mission in ({"book": book, "table1": table1}[name],):
         scripts = to_smtlib(mission)
         assert set(scripts) == set(expected[name])
         for obligation, text in scripts.items():

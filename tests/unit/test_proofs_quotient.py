@@ -2,20 +2,24 @@
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import HealthCheck, given, settings
+from tiers import examples
 
 from aprim.testing.strategies import format_missions as missions
 from proofs.explicit import check_explicit
 from proofs.traces import replay
 from spec.model import Mission
 
-_SETTINGS = settings(max_examples=300, derandomize=True, database=None, deadline=None,
-                     suppress_health_check=[HealthCheck.too_slow])
+
+@pytest.mark.parametrize("examples", examples(fast=40, full=300))
+def test_quotient_agrees_with_the_product(examples: int) -> None:
+    settings(max_examples=examples, derandomize=True, database=None, deadline=None,
+             suppress_health_check=[HealthCheck.too_slow])(
+        given(missions(max_rows=6))(_quotient_agrees))()
 
 
-@_SETTINGS
-@given(missions(max_rows=6))
-def test_quotient_agrees_with_the_product(mission: Mission) -> None:
+def _quotient_agrees(mission: Mission) -> None:
     plain = check_explicit(mission, quotient=False)
     quot = check_explicit(mission, quotient=True)
     assert plain.complete and quot.complete
