@@ -13,6 +13,7 @@ each primitive's reported knowledge; physical variables come from ``backend.abst
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -113,8 +114,18 @@ class RunResult:
 
 
 def default_step_limit(compiled: CompiledMission) -> int:
-    """The longest run the model allows (its proved bound), else :data:`DEFAULT_STEP_LIMIT`."""
-    graph, complete = reachable_graph(compiled)
+    """The longest run the model allows (its proved bound), else :data:`DEFAULT_STEP_LIMIT`.
+
+    Enumerating the model takes about a second for the book mission, and every executor,
+    replay and campaign of a mission asks for the same number: it is remembered per
+    (frozen, hashable) :class:`Mission`, a pure function of it, for the last few missions.
+    """
+    return _model_bound(compiled.mission)
+
+
+@functools.lru_cache(maxsize=16)
+def _model_bound(mission: Mission) -> int:
+    graph, complete = reachable_graph(CompiledMission(mission))
     if complete and nx.is_directed_acyclic_graph(graph):
         return max(int(nx.dag_longest_path_length(graph)), 1)
     return DEFAULT_STEP_LIMIT
