@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections import deque
 from pathlib import Path
 
@@ -30,6 +31,7 @@ def book_without_budget(row: int = 1) -> Mission:
     return load_mission_text("\n".join(lines) + "\n", str(BOOK))
 
 
+@functools.lru_cache(maxsize=32)  # a pure function of the frozen mission; tests reuse a few
 def oracle_checker(mission: Mission) -> CheckReport:
     """A small real checker (enumeration), standing in for proofs.check in tests."""
     f = model_facts(mission)
