@@ -123,6 +123,7 @@ class Injected(ActionPrimitive):
         self._forced: ForcedKind | None = None
 
     def start(self, call: Call) -> None:
+        self.inner = None
         self.inner = self._choose(call)
         self._force = self._injector.begin()
         self._forced = None
@@ -148,8 +149,8 @@ class Injected(ActionPrimitive):
         return Status.FAIL if self._forced == "fail" else Status.GIVEUP
 
     def terminate(self, outcome: Outcome) -> None:
-        assert self.inner is not None
-        self.inner.terminate(outcome)
+        if self.inner is not None:  # None: choosing the primitive itself failed
+            self.inner.terminate(outcome)
         if self._forced == "giveup" and self._stop is not None:  # a forced Give up: all
             self._stop()                                           # motion stops
 

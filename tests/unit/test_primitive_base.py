@@ -209,3 +209,13 @@ def test_a_forced_ending_reaches_the_inner_primitives_terminate(
     assert r.outcome is ending and "forced" in r.message
     assert inner.calls[-2:] == [f"terminate:{ending.value}", "learned"]
     assert len(stops) == stopped  # a forced Give up stops all motion, a forced Fail restores
+
+
+def test_a_wrapper_whose_choice_fails_still_reports_the_real_error() -> None:
+    from sim.injection import Injected, Injector
+
+    def choose(call: Call) -> ActionPrimitive:
+        raise LookupError("no SEARCH for shelf_z")
+
+    with pytest.raises(LookupError, match="shelf_z"):  # not an AssertionError from terminate
+        Injected(choose, Injector(lambda: 0.0)).run(CALL)
