@@ -17,7 +17,7 @@ from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, ru
 from planner_helpers import goal_reachable
 
 from aprim.testing.strategies import fault_plans, missions
-from planner.abstract_backend import AbstractBackend
+from backends.abstract_backend import AbstractBackend
 from planner.executor import Executor, RunResult, RunStatus
 from planner.model_graph import model_facts
 from planner.verification import Verification
