@@ -34,6 +34,7 @@ from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 
+from spec.atomic_file import atomic_path, current_umask
 from spec.errors import Location, SpecError
 
 __all__ = ["MANIFEST", "OutputFile", "OutputMode", "OutputTarget", "claim_output_dir",
@@ -59,13 +60,6 @@ class OutputTarget:
     mode: OutputMode
     force: bool
     flag: str
-
-
-def current_umask() -> int:
-    """The process umask (read by setting and restoring it)."""
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
 
 
 def _manifest_files(path: Path) -> set[str] | None:
@@ -117,8 +111,29 @@ def _mode_of(path: Path, force: bool, given: str, flag: str) -> OutputMode:
         return OutputMode.OURS
     if force:
         return OutputMode.MERGE
+    older = _older_output(path)
+    if older is not None:
+        raise SpecError(_ARGS, flag, f"{given} looks like the output of an older aprim ({older} "
+                        f"but no {MANIFEST}); aprim replaces only directories it marked as its "
+                        "own: move or remove it, or choose another directory")
     raise SpecError(_ARGS, flag, f"{given} holds files aprim did not write; choose another "
                     "directory, or pass --force to add aprim's files to it (others are kept)")
+
+
+#: files every aprim output directory has held, before the manifest existed
+_OLDER_MARKERS = ("run.json", "report.json", "campaign.json", "trace.jsonl")
+
+
+def _older_output(path: Path) -> str | None:
+    """The file that makes ``path`` look like an older aprim's output (written before the
+    manifest), or None. Only a message depends on it: without a manifest nothing is replaced,
+    since a user's directory may look the same."""
+    if (path / MANIFEST).exists():
+        return None
+    for name in _OLDER_MARKERS:
+        if (path / name).is_file():
+            return name
+    return None
 
 
 def claim_output_dir(out: str | os.PathLike[str], *, force: bool = False,
@@ -202,6 +217,13 @@ def _publish(tmp: Path, target: OutputTarget) -> None:
             (tmp / MANIFEST).unlink(missing_ok=True)
             clash = _first_clash(tmp, path)  # --force adds files; it never replaces a user's
             if clash is not None:
+                older = _older_output(path)
+                if older is not None:
+                    raise SpecError(_ARGS, target.flag, f"{clash} is already there and aprim "
+                                    f"cannot tell it wrote it ({target.given} looks like the "
+                                    f"output of an older aprim, with no {MANIFEST}); nothing "
+                                    "was written: move or remove it, or choose another "
+                                    "directory")
                 raise SpecError(_ARGS, target.flag, f"{clash} is already there and aprim did "
                                 "not write it; nothing was written (choose another directory)")
             _merge_into(tmp, path)
@@ -286,19 +308,13 @@ def claim_output_file(out: str | os.PathLike[str], *, flag: str = "--out",
 @contextmanager
 def staged_file(target: OutputFile) -> Iterator[Path]:
     """Yield a temporary sibling path (same suffix) to write; rename it onto the target on
-    success, remove it on any exception. The file's mode follows the umask."""
+    success, remove it on any exception (:func:`spec.atomic_file.atomic_path`). The file's mode
+    follows the umask."""
     target.path.parent.mkdir(parents=True, exist_ok=True)
-    fd, name = tempfile.mkstemp(prefix=f".{target.path.name}.", suffix=target.path.suffix,
-                                dir=target.path.parent)
-    os.close(fd)
-    tmp = Path(name)
-    try:
+
+    def failed(exc: OSError) -> SpecError:  # name the user's file, never the temporary one
+        return SpecError(_ARGS, target.flag, f"{target.given}: cannot write: "
+                         f"{exc.strerror or exc}")
+
+    with atomic_path(target.path, rename_error=failed) as tmp:
         yield tmp
-        os.chmod(tmp, 0o666 & ~current_umask())
-        try:
-            os.replace(tmp, target.path)
-        except OSError as exc:  # name the user's file, never the temporary one
-            raise SpecError(_ARGS, target.flag, f"{target.given}: cannot write: "
-                            f"{exc.strerror or exc}") from None
-    finally:
-        tmp.unlink(missing_ok=True)

@@ -23,6 +23,7 @@ from typing import Literal
 
 from primitives.base import ActionPrimitive, Call, Status
 from spec.expr import Value
+from spec.model import Outcome
 
 __all__ = ["ForcedFailure", "ForcedPattern", "Injected", "Injector"]
 
@@ -122,6 +123,7 @@ class Injected(ActionPrimitive):
         self._forced: ForcedKind | None = None
 
     def start(self, call: Call) -> None:
+        self.inner = None
         self.inner = self._choose(call)
         self._force = self._injector.begin()
         self._forced = None
@@ -144,9 +146,13 @@ class Injected(ActionPrimitive):
         return self.inner.monitor()
 
     def _status(self) -> Status:
-        if self._forced == "giveup" and self._stop is not None:
-            self._stop()
         return Status.FAIL if self._forced == "fail" else Status.GIVEUP
+
+    def terminate(self, outcome: Outcome) -> None:
+        if self.inner is not None:  # None: choosing the primitive itself failed
+            self.inner.terminate(outcome)
+        if self._forced == "giveup" and self._stop is not None:  # a forced Give up: all
+            self._stop()                                           # motion stops
 
     def restore(self) -> Status | None:
         assert self.inner is not None

@@ -11,15 +11,17 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from aprim.testing.strategies import format_missions as missions
 from proofs import check
 from proofs.crosscheck import cvc5_available, cvc5_recheck, spin_available, spin_check_batch
 from proofs.export.promela import DSTEP_LIMIT, promela_batch
 from spec.model import Mission
-from spec.strategies import missions
 from tests.unit.crosscheck_helpers import proved, shipped
 
-pytestmark = pytest.mark.skipif(not spin_available(),
-                                reason="SPIN needs 'spin' and 'gcc' (apt-get install spin gcc)")
+# an external tool: `make test` runs these, `make test-fast` skips them
+pytestmark = [pytest.mark.crosscheck,
+              pytest.mark.skipif(not spin_available(),
+                                 reason="SPIN needs 'spin' and 'gcc' (apt-get install spin gcc)")]
 
 _FAST = {"depth": 200_000, "hash_bits": 18, "optimize": "-O0"}
 

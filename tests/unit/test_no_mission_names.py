@@ -9,8 +9,8 @@ meets the robot only through its binding (``book_fetch.binding.yaml``), so none 
 
 Not scanned, each with why: the libraries a binding *names* (``backends/world_predicates.py``:
 the predicate ``holding`` is a predicate name, not the variable; ``backends/builtin_primitives.py``:
-the built-in implementations), and ``planner/strategies.py`` (Hypothesis generators of random
-missions for tests, issue 18 moves it to tests/).
+the built-in implementations), and ``aprim/testing/strategies.py`` (Hypothesis generators of
+random missions for tests, moved there by issue 18).
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[2]
 NOT_RUN_PATH = {
     "backends/world_predicates.py",
     "backends/builtin_primitives.py",
-    "planner/strategies.py",
+    "aprim/testing/strategies.py",
 }
 
 #: (file, name) -> why that occurrence is not the book mission's name.
