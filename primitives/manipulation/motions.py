@@ -41,10 +41,12 @@ __all__ = [
     "HandGeometry",
     "Keyframe",
     "LAND_BAND",
+    "LET_GO_BAND",
     "PICK_OUT_MOTION",
     "PULL_RETURN",
     "RELEASE_MOTION",
     "SqueezePlan",
+    "release_motion",
 ]
 
 
@@ -182,17 +184,35 @@ PICK_OUT_MOTION: tuple[Keyframe, ...] = (
 #: surface (m): a desk lower than that is not found, and RELEASE fails with the book in hand.
 LAND_BAND = 0.015
 
-#: RELEASE(TARGET), taught at the goal desk from the carry posture: roll and swing the book
-#: upright ahead of the hand, reach over the desk, lower it until the desk takes its weight,
-#: open, back the hand out and up, and fold the arm.
-RELEASE_MOTION: tuple[Keyframe, ...] = (
-    Keyframe("unroll", 1.6, frame=Frame.BASE, tool=(0.40, 0.0, 1.00), pitch=math.pi / 2,
-             expect=Expect.HELD),
-    Keyframe("tip_up", 1.6, frame=Frame.PLACE, tool=(0.58, 0.0, 0.12), expect=Expect.HELD),
-    Keyframe("reach", 1.4, frame=Frame.PLACE, tool=(0.70, 0.0, 0.04), expect=Expect.HELD),
-    Keyframe("lower", 3.0, frame=Frame.PLACE, tool=(0.70, 0.0, -LAND_BAND), guarded=True),
-    Keyframe("open", 0.6, hand=Hand.OPEN),
-    Keyframe("back_out", 1.2, frame=Frame.DELTA, tool=(-0.16, 0.0, 0.0)),
-    Keyframe("up", 0.8, frame=Frame.DELTA, tool=(0.0, 0.0, 0.10), expect=Expect.CLEAR),
-    Keyframe("stow", 2.0, frame=Frame.STOWED, hand=Hand.OPEN, expect=Expect.CLEAR),
-)
+#: How far below the taught height the safe give-up's put-down (``let_go``) goes looking for a
+#: surface before it opens the hand anyway (m): deep enough to set the book down on a desk as
+#: much as 10 cm low instead of dropping it.
+LET_GO_BAND = 0.12
+
+_LOWER_FROM = 0.04  # the reach keyframe leaves the book's bottom this far above the surface
+_LOWER_SPEED = (_LOWER_FROM + LAND_BAND) / 3.0  # m/s: slow enough to feel the landing
+
+
+def release_motion(band: float = LAND_BAND) -> tuple[Keyframe, ...]:
+    """RELEASE's taught motion, its guarded lowering going down to ``band`` below the taught
+    surface height (at the same slow speed whatever the band): roll and swing the book upright
+    ahead of the hand, reach over the desk, lower it until the desk takes its weight, open,
+    back the hand out and up, and fold the arm."""
+    return (
+        Keyframe("unroll", 1.6, frame=Frame.BASE, tool=(0.40, 0.0, 1.00), pitch=math.pi / 2,
+                 expect=Expect.HELD),
+        Keyframe("tip_up", 1.6, frame=Frame.PLACE, tool=(0.58, 0.0, 0.12), expect=Expect.HELD),
+        Keyframe("reach", 1.4, frame=Frame.PLACE, tool=(0.70, 0.0, _LOWER_FROM),
+                 expect=Expect.HELD),
+        Keyframe("lower", (_LOWER_FROM + band) / _LOWER_SPEED, frame=Frame.PLACE,
+                 tool=(0.70, 0.0, -band), guarded=True),
+        Keyframe("open", 0.6, hand=Hand.OPEN),
+        Keyframe("back_out", 1.2, frame=Frame.DELTA, tool=(-0.16, 0.0, 0.0)),
+        Keyframe("up", 0.8, frame=Frame.DELTA, tool=(0.0, 0.0, 0.10), expect=Expect.CLEAR),
+        Keyframe("stow", 2.0, frame=Frame.STOWED, hand=Hand.OPEN, expect=Expect.CLEAR),
+    )
+
+
+#: RELEASE(TARGET), taught at the goal desk from the carry posture (:func:`release_motion`
+#: with :data:`LAND_BAND`).
+RELEASE_MOTION: tuple[Keyframe, ...] = release_motion()

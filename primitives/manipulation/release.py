@@ -6,6 +6,14 @@ upright ahead of the hand, reach over the desk, lower it until the desk takes it
 lift's effort falls: a guarded move, so a desk higher or lower than taught is found by touch),
 open the fingers, back out and up, fold the arm.
 
+A retry does not trust the book's place in the hand: a lowering that went down to the bottom of
+its band without feeling anything is remembered (the hand's height there and where the base
+stood), and a later lowering from the same stand that "lands" with the hand no lower than that
+can only have met the surface because the book has slid down in the grasp since (the grasp is
+by friction; every swing up and back lets it creep). The surface's height is then unknown and
+RELEASE fails rather than let go (issue 16: a desk 4 cm low was "found" on the second retry,
+the book having slid 28 mm down in the hand).
+
 Success: the lowering stopped on contact, and afterwards no finger touches anything and the
 arm reached its stowed posture (all judged from the interface). Fail: the book was not held to
 begin with, the desk was never felt (nothing to put the book on), or the hand is still touching
@@ -18,11 +26,20 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 
+import math
+
 from primitives.base import ActionPrimitive, Call, Status
+from primitives.manipulation.arm_kinematics import tool_pose
 from primitives.manipulation.grasp_monitor import GraspMonitor
 from primitives.manipulation.keyframe_tick import tick_motion
 from primitives.manipulation.motion_player import BookEstimate, MotionPlayer, TickResult
-from primitives.manipulation.motions import LAND_BAND, RELEASE_MOTION, Expect, Keyframe
+from primitives.manipulation.motions import (
+    LAND_BAND,
+    LET_GO_BAND,
+    Expect,
+    Keyframe,
+    release_motion,
+)
 from primitives.robot import Robot
 from spec.expr import Value
 
@@ -31,6 +48,10 @@ __all__ = ["DEFAULT_DESK_HEIGHT", "Release"]
 DEFAULT_DESK_HEIGHT = 0.74  # m: the office's goal desk, where the motion was taught
 STOW_TOLERANCE = 0.1  # rad (m for the lift) between the arm and its stowed posture
 SETTLE_S = 0.4
+#: A landing felt with the hand less than this (m) below where an earlier lowering from the
+#: same stand found nothing means the book slid in the hand (the lift's own sag is < 1 mm).
+SLIP_MARGIN = 0.003
+SAME_STAND = (0.03, math.radians(3.0))  # m, rad: the base has not moved since the probe
 
 
 class Release(ActionPrimitive):
@@ -49,20 +70,28 @@ class Release(ActionPrimitive):
             give-up routes to): the hand opens at the bottom of the lowering whether or not a
             surface took the weight, so the book is out of the hand wherever the robot stands
             (it may drop as far as the floor).
+        band: how far below ``desk_height`` the lowering goes looking for the surface (m; by
+            default :data:`~primitives.manipulation.motions.LAND_BAND` when a landing is
+            required, :data:`~primitives.manipulation.motions.LET_GO_BAND` when not); ignored
+            when ``motion`` is given.
     """
 
     def __init__(self, robot: Robot,
                  book: BookEstimate | Callable[[], BookEstimate | None] | None, *,
                  monitor: GraspMonitor | None = None,
                  desk_height: float = DEFAULT_DESK_HEIGHT,
-                 motion: Sequence[Keyframe] = RELEASE_MOTION, dt: float = 0.02,
-                 max_seconds: float = 60.0, require_landing: bool = True) -> None:
+                 motion: Sequence[Keyframe] | None = None, dt: float = 0.02,
+                 max_seconds: float = 60.0, require_landing: bool = True,
+                 band: float | None = None) -> None:
         self.robot = robot
         self.require_landing = require_landing
         self._source = book
         self.grasp_monitor = monitor if monitor is not None else GraspMonitor(robot)
         self.desk_height = desk_height
-        self.motion = tuple(motion)
+        if band is None:
+            band = LAND_BAND if require_landing else LET_GO_BAND
+        self.band = band
+        self.motion = tuple(motion) if motion is not None else release_motion(band)
         self.dt = dt
         self.max_seconds = max_seconds
         self.book: BookEstimate | None = None
@@ -73,6 +102,9 @@ class Release(ActionPrimitive):
         self._start_arm: tuple[float, ...] = ()
         self._start_hand: tuple[float, ...] = ()
         self.keyframes_done: list[str] = []
+        #: The lowest hand height (m) a lowering reached without a landing, and the odometry
+        #: pose it was made from (kept across retries; cleared by a success).
+        self.clear_probe: tuple[float, float, float, float] | None = None
 
     def start(self, call: Call) -> None:
         r = self.robot
@@ -109,10 +141,23 @@ class Release(ActionPrimitive):
         kf = seg.keyframe
         self.keyframes_done.append(kf.name)
         if kf.guarded:
+            hand_z = float(tool_pose(self.robot.description,
+                                     self.robot.arm_state().positions).p[2])
+            probe = self._probe_here()
             if not seg.landed and self.require_landing:
+                odo = self.robot.odometry()
+                lowest = hand_z if probe is None else min(hand_z, probe)
+                self.clear_probe = (odo.x, odo.y, odo.yaw, lowest)
                 self._message = (f"{kf.name}: the desk never took the book's weight "
-                                 f"(no surface within {LAND_BAND * 100:.1f} cm below the "
+                                 f"(no surface within {self.band * 100:.1f} cm below the "
                                  f"taught height)")
+                return Status.FAIL
+            if self.require_landing and probe is not None and hand_z > probe - SLIP_MARGIN:
+                self._message = (
+                    f"{kf.name}: a surface took the book with the hand "
+                    f"{(hand_z - probe) * 1000:.0f} mm above where an earlier lowering here "
+                    f"felt nothing: the book has slid in the hand, the surface's height is "
+                    f"not known")
                 return Status.FAIL
             self.grasp_monitor.disengage()
             self.placed = True
@@ -133,8 +178,22 @@ class Release(ActionPrimitive):
                 return Status.FAIL
             self._message = ("book put down on the desk, hand clear" if self.require_landing
                              else "book let go of, hand clear")
+            self.clear_probe = None
             return Status.SUCCESS
         return Status.RUNNING
+
+    def _probe_here(self) -> float | None:
+        """The clear probe's hand height when the base still stands where it was made."""
+        probe = self.clear_probe
+        if probe is None:
+            return None
+        odo = self.robot.odometry()
+        moved = math.hypot(odo.x - probe[0], odo.y - probe[1])
+        turned = abs(math.remainder(odo.yaw - probe[2], math.tau))
+        if moved > SAME_STAND[0] or turned > SAME_STAND[1]:
+            self.clear_probe = None
+            return None
+        return probe[3]
 
     def monitor(self) -> Status:
         gm = self.grasp_monitor

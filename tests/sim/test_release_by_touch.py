@@ -143,21 +143,46 @@ def test_the_wrist_sensor_weighs_the_empty_hand(ideal_robot: MujocoRobot) -> Non
     assert abs(load - want) < 0.05 * want, (load, want)
 
 
+def _unwrap(robot: object) -> MujocoRobot:
+    while not isinstance(robot, MujocoRobot):
+        robot = getattr(robot, "robot")
+    return robot
+
+
 @pytest.mark.slow
-def test_the_mission_with_a_desk_4_cm_lower_puts_the_book_down_and_gives_up(
-        office: World) -> None:
+@pytest.mark.parametrize("lower_by", [0.04, 0.10])
+def test_the_mission_with_a_lower_desk_never_lets_go_high_and_gives_up(
+        office: World, lower_by: float, monkeypatch: pytest.MonkeyPatch) -> None:
     """The whole book mission: RELEASE(TARGET) never feels the desk and fails (restored, the book
     still held) until its budget is spent; the table's safe give-up then puts the book down
-    where the robot stands (row 11, RELEASE(HERE), the binding's ``let_go``) and gives up with
-    the hand empty; the run is a path of the proved model (conformance reads ``holding`` from
-    the world after every step)."""
+    where the robot stands (row 11, RELEASE(HERE), the binding's ``let_go``, whose lowering
+    goes deep enough to find this desk) and gives up with the hand empty; the run is a path of
+    the proved model (conformance reads ``holding`` from the world after every step).
+
+    The regression (issue 16): the book slides down in the grasp on every swing up and back
+    (28 mm over two retries at the 4 cm lower desk), and the second retry "found" the desk
+    and reported the book put down; a landing felt with the hand no lower than an earlier
+    empty lowering from the same stand is now a Fail."""
+    opened: list[float] = []
+    set_hand = MujocoRobot.set_hand_targets
+
+    def watch(self: MujocoRobot, positions: Sequence[float]) -> None:
+        if tuple(positions) == tuple(self.description.hand_open) and \
+                ground_truth(self)["fingers_on_target"]:
+            opened.append(book_above_desk(_unwrap(self)))
+        set_hand(self, positions)
+
+    monkeypatch.setattr(MujocoRobot, "set_hand_targets", watch)
     mission = load_mission(resolve_mission_path("book_fetch"))
-    run = run_in_sim(mission, _lowered(office, 0.04), seed=0, record_every=None)
+    run = run_in_sim(mission, _lowered(office, lower_by), seed=0, record_every=None)
     assert run.result.status is RunStatus.GIVEUP, run.result.reason
     assert run.conformance.ok, run.conformance.summary()
     releases = [m for m in run.measures if m.primitive == "RELEASE"]
     at_desk = [m for m in releases if m.param == "TARGET"]
     assert len(at_desk) == 3 and all(m.outcome == "fail" for m in at_desk), releases
-    assert all(m.restored is True and "never took" in m.message for m in at_desk)
+    assert all(m.restored is True for m in at_desk), at_desk
+    assert all("never took" in m.message or "slid in the hand" in m.message
+               for m in at_desk), at_desk
     (let_go,) = [m for m in releases if m.param == "HERE"]
     assert let_go.outcome == "ok", let_go  # and conformance read `not holding` from the world
+    assert opened and max(opened) <= RELEASE_HEIGHT, opened  # set down, never dropped
