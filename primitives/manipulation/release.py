@@ -24,9 +24,8 @@ used.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
-
 import math
+from collections.abc import Callable, Mapping, Sequence
 
 from primitives.base import ActionPrimitive, Call, Status
 from primitives.manipulation.arm_kinematics import tool_pose

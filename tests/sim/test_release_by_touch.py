@@ -145,7 +145,7 @@ def test_the_wrist_sensor_weighs_the_empty_hand(ideal_robot: MujocoRobot) -> Non
 
 def _unwrap(robot: object) -> MujocoRobot:
     while not isinstance(robot, MujocoRobot):
-        robot = getattr(robot, "robot")
+        robot = robot.robot
     return robot
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 import z3
 from hypothesis import HealthCheck, given, settings
+from spec.strategies import missions
 
 from proofs import check
 from proofs.certificate_files import certificate_files, recheck_dir
@@ -22,7 +23,6 @@ from proofs.crosscheck import cvc5_available
 from proofs.transition_relation import TransitionRelation
 from spec.model import Mission, Outcome, Row
 from spec.semantics import Semantics, State
-from spec.strategies import missions
 
 ROOT = Path(__file__).resolve().parents[2]
 MAX_STATES = 60
