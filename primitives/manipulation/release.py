@@ -26,16 +26,24 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 
 from primitives.base import ActionPrimitive, Call, Status
 from primitives.manipulation.arm_kinematics import tool_pose
 from primitives.manipulation.grasp_monitor import GraspMonitor
 from primitives.manipulation.keyframe_tick import tick_motion
-from primitives.manipulation.motion_player import BookEstimate, MotionPlayer, TickResult
+from primitives.manipulation.motion_player import (
+    BookEstimate,
+    MotionPlayer,
+    PlannedSegment,
+    Step,
+    TickResult,
+)
 from primitives.manipulation.motions import (
     LAND_BAND,
     LET_GO_BAND,
     Expect,
+    Hand,
     Keyframe,
     release_motion,
 )
@@ -47,6 +55,10 @@ __all__ = ["DEFAULT_DESK_HEIGHT", "Release"]
 DEFAULT_DESK_HEIGHT = 0.74  # m: the office's goal desk, where the motion was taught
 STOW_TOLERANCE = 0.1  # rad (m for the lift) between the arm and its stowed posture
 SETTLE_S = 0.4
+
+#: A Fail's restore after the hand let go: a fresh guarded close and squeeze at the grip (the
+#: fingers' old targets do not hold a book that settled a few millimetres away).
+RETAKE = Keyframe("retake", 1.0, hand=Hand.CLOSE, expect=Expect.GRASPED)
 #: A landing felt with the hand less than this (m) below where an earlier lowering from the
 #: same stand found nothing means the book slid in the hand (the lift's own sag is < 1 mm).
 SLIP_MARGIN = 0.003
@@ -95,6 +107,7 @@ class Release(ActionPrimitive):
         self.max_seconds = max_seconds
         self.book: BookEstimate | None = None
         self.placed = False
+        self._grip_lost = False
         self._player: MotionPlayer | None = None
         self._message = ""
         self._t0 = 0.0
@@ -110,6 +123,7 @@ class Release(ActionPrimitive):
         self._t0 = r.time
         self._message = ""
         self.placed = False
+        self._grip_lost = False
         self.keyframes_done = []
         src = self._source
         self.book = src() if callable(src) else src
@@ -200,24 +214,60 @@ class Release(ActionPrimitive):
             report = gm.check()
             if not report.held:
                 self._message = f"lost the book on the way to the desk: {report.reason}"
+                self._grip_lost = True
                 return Status.FAIL
         return Status.RUNNING
 
-    def restore(self) -> None:
+    def restore(self) -> Status | None:
+        """The motion backwards. If the hand had already opened on the desk, it goes back as
+        far as the grip, takes the book again with a fresh guarded close (:data:`RETAKE`) and
+        plays the rest of the way back holding the fingers where that close left them: closing
+        them back to their old targets on a book that settled a few millimetres away does not
+        hold it (the 50-run campaign, run 47; the same defect PLACE's restore fixes)."""
         player = self._player
         if player is None:
-            return
+            return None
         player.abort()
-        player.load(player.reversal())
-        for _ in range(int(self.max_seconds / self.dt)):
-            if player.tick() is TickResult.DONE:
-                break
-        player.stop()
+        steps = player.reversal()
+        if self.placed:
+            cut = next((i for i, st in enumerate(steps)
+                        if isinstance(st, PlannedSegment) and st.keyframe.name == "undo_open"),
+                       None)
+            if cut is not None:
+                self._play(player, steps[:cut])
+                again = MotionPlayer(self.robot, book=self.book,
+                                     surface_height=self.desk_height, dt=self.dt)
+                self._play(again, (RETAKE,))
+                grip = again.hand_target
+                rest: list[Step] = [replace(st, hand_before=grip, hand_after=grip)
+                                    if isinstance(st, PlannedSegment) else st
+                                    for st in steps[cut + 1:]]
+                player, steps = again, rest
+        self._play(player, steps)
         self.robot.set_arm_targets(self._start_arm)
         self.robot.step(SETTLE_S)
         if self.placed:  # the book was put down and taken again on the way back
             self.grasp_monitor.engage()
         self.placed = False
+        # A Fail promises the start state, the book in the hand: when the hand does not feel
+        # it after the way back (it slid out, or the retake missed), the run ends in Give up.
+        if self._grip_lost:  # a grasp felt slipping is not one to carry on with
+            self._message = (f"{self._message}; the grasp was felt slipping, so the book is "
+                             f"not known to be held firmly: giving up where the robot stands")
+            return Status.GIVEUP
+        report = self.grasp_monitor.check() if self.grasp_monitor.engaged else None
+        if report is not None and not report.held:
+            self._message = (f"{self._message}; after the way back the hand does not hold the "
+                             f"book ({report.reason}): giving up")
+            return Status.GIVEUP
+        return None
+
+    def _play(self, player: MotionPlayer, steps: Sequence[Step]) -> None:
+        player.load(steps)
+        for _ in range(int(self.max_seconds / self.dt)):
+            if player.tick() in (TickResult.DONE, TickResult.PLAN_FAILED):
+                break
+        player.stop()
 
     def learned(self) -> Mapping[str, Value]:
         return {}

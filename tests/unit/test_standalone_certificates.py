@@ -15,8 +15,8 @@ from pathlib import Path
 import pytest
 import z3
 from hypothesis import HealthCheck, given, settings
-from spec.strategies import missions
 
+from aprim.testing.strategies import format_missions as missions
 from proofs import check
 from proofs.certificate_files import certificate_files, recheck_dir
 from proofs.crosscheck import cvc5_available
