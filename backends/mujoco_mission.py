@@ -35,6 +35,7 @@ from primitives.navigation.move_params import MoveReport
 from primitives.navigation.move_to import MoveTo
 from primitives.perception.search import Search
 from sim.faults import FaultPlan
+from sim.ground_truth import hand_grips_a_book
 from sim.injection import ForcedFailure, ForcedPattern, Injected, Injector
 from sim.known_map import known_map
 from sim.mujoco_robot import MujocoRobot
@@ -109,6 +110,7 @@ class _Snapshot:
         self.pose = robot.true_pose()
         self.arm = [float(d.qpos[m.joint(j).qposadr[0]]) for j in ARM_JOINTS]
         self.hand = [float(d.qpos[m.joint(j).qposadr[0]]) for j in HAND_JOINTS]
+        self.holds_book = hand_grips_a_book(robot)
 
 
 class _Measured:
@@ -229,8 +231,13 @@ class SimMission:
         hand = max(abs(q1 - q0) for q0, q1 in zip(a.hand, b.hand))
         restored = None
         if result.outcome.value == "fail":
+            # A book in the hand before and after: the fingers' angles are where the grip on
+            # it left them (a restore that took the book again closes afresh); the contract's
+            # part, the book held, is the monitor's `holding` check. An empty hand must be
+            # back within the finger tolerance.
+            fingers_ok = hand <= tol.finger_rad or (a.holds_book and b.holds_book)
             restored = (pos <= tol.position_m and yaw <= tol.yaw_deg and arm <= tol.joint_deg
-                        and lift <= tol.lift_m and hand <= tol.finger_rad)
+                        and lift <= tol.lift_m and fingers_ok)
         return StepMeasure(index, call.row, call.primitive, call.param, result.outcome.value,
                            t0, self.robot.time - t0, wall, pos, yaw, arm, lift, hand, restored,
                            result.message)

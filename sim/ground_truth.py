@@ -40,7 +40,8 @@ from sim.world import (
     shelf_stand,
 )
 
-__all__ = ["BookState", "Tolerances", "book_state", "ground_truth", "hand_touches_a_book"]
+__all__ = ["BookState", "Tolerances", "book_state", "ground_truth", "hand_grips_a_book",
+           "hand_touches_a_book"]
 
 Value = bool | int | str
 
@@ -200,5 +201,17 @@ def hand_touches_a_book(robot: MujocoRobot) -> bool:
         except KeyError:
             continue
         if _fingers_touching(robot, int(robot.model.geom(f"book_{b.id}").id)) > 0:
+            return True
+    return False
+
+
+def hand_grips_a_book(robot: MujocoRobot) -> bool:
+    """Whether some book is pinched: touched by two fingers or more at once."""
+    for b in robot.world.catalogue:
+        try:
+            robot.book_body(b.id)
+        except KeyError:
+            continue
+        if _fingers_touching(robot, int(robot.model.geom(f"book_{b.id}").id)) >= 2:
             return True
     return False

@@ -32,6 +32,8 @@ ALLOWED_STATE_WRITERS = {
     ("sim/arm_pose.py", "look_at_book"): "test/snapshot tool: arm joints only",
     ("sim/view_generator.py", "_pose_camera"):
         "detection-benchmark views: base and arm joints only, never a book",
+    ("sim/view_generator.py", "_set_arm_velocity"):
+        "detection-benchmark views: arm joint velocities for motion blur, never a book",
 }
 
 
