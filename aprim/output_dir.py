@@ -27,6 +27,7 @@ import json
 import os
 import secrets
 import shutil
+import sys
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -244,7 +245,11 @@ def _publish(tmp: Path, target: OutputTarget) -> None:
             except OSError:
                 pass
             continue
-        shutil.rmtree(backup, ignore_errors=True)
+        if is_aprim_output(backup):  # still only ours: a file added meanwhile is kept
+            shutil.rmtree(backup, ignore_errors=True)
+        else:
+            print(f"aprim: {backup} holds files added while aprim wrote {target.given}; "
+                  "it was kept", file=sys.stderr)
         return
     raise SpecError(_ARGS, target.flag, f"{target.given} kept changing while aprim wrote it")
 
