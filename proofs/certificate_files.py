@@ -37,6 +37,8 @@ from proofs.certificate_assembly import (
 )
 from proofs.certificate_solvers import Job, run_batch, split_chunks
 from proofs.obligations import NO_STUCK, REACHABLE, TERMINATION
+from proofs.property_certificates import KIND as PROPERTY_KIND
+from proofs.property_certificates import regenerated, standalone_file
 from proofs.verdict import CheckReport, Status, Verdict
 from spec.expr import render
 from spec.ltl import render_ltl
@@ -139,7 +141,17 @@ def certificate_files(report: CheckReport) -> dict[str, str]:
             scripts = []
             gaps: tuple[str, ...] = ("no stand-alone form: the engine's scripts only",)
             claims, vacuous = _claims(report, v)
-            if not claims and not vacuous:
+            if v.certificate.kind == PROPERTY_KIND:  # issue 14: proofs/property_certificates
+                got = standalone_file(report.mission, v.obligation, v.certificate,
+                                      _header(report.mission, digest, v.obligation,
+                                              v.certificate.kind))
+                if got is not None:
+                    name = f"certificate-{_safe(v.obligation)}.smt2"
+                    files[name] = got[0]
+                    scripts.append({"file": name, "sha256": _sha(got[0]),
+                                    "checks": len(got[1]), "standalone": True})
+                    gaps = ()
+            elif not claims and not vacuous:
                 gaps = ("the engine handed out no invariant claim: its scripts only",)
             elif v.certificate.kind in ("inductive-invariant", "vacuous") \
                     or v.obligation == TERMINATION:
@@ -277,6 +289,17 @@ def _standalone_job(assembler: Assembler, obligation: str, kind: str, digest: st
                     text: str, mission: Mission, problems: list[str]) -> Job | None:
     """The script regenerated from its own claim must be the script: else it was edited
     outside the claim (or is another relation's); the claim itself is judged by the solvers."""
+    if kind == PROPERTY_KIND:  # issue 14: a temporal property's claims, same rule
+        labels, why = regenerated(mission, obligation, text,
+                                  _header(mission, digest, obligation, kind))
+        if why:
+            problems.append(f"{obligation}: script {file} {why}")
+            return None
+        rest = text.split(CHECK_MARK, 1)[1]
+        parts = split_chunks(rest, CHUNK_MARK, "; check ")
+        if sum(len(c.checks) for c in parts) != len(labels):
+            parts = ()
+        return Job(file, CHECK_MARK + rest, labels, chunks=parts)
     got = read_claims(text)
     if got is None:
         problems.append(f"{obligation}: script {file} has no readable invariant claim")

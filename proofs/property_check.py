@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 from proofs.ltl_automaton import translate
 from proofs.ltl_lasso import holds_on_trace
+from proofs.property_certificates import certify
 from proofs.property_product import Product, RunGraph
-from proofs.property_z3 import MAX_CERTIFIED_STATES, product_certificate
 from proofs.traces import make_trace, replay
 from proofs.verdict import Status, Trace, Verdict
 from spec import ltl
@@ -137,13 +137,13 @@ def _giveup_warnings(mission: Mission, sem: Semantics,
 
 
 def check_properties(mission: Mission, *, engine: str, timeout: float | None = None,
-                     validate: bool = True, max_states: int = 2_000_000,
-                     certify_limit: int = MAX_CERTIFIED_STATES) -> tuple[Verdict, ...]:
+                     validate: bool = True, max_states: int = 2_000_000
+                     ) -> tuple[Verdict, ...]:
     """One verdict per temporal obligation of ``mission`` (none when it states none).
 
-    With the z3 engine a PROVED verdict carries a certificate when its product has at most
-    ``certify_limit`` states (:func:`proofs.check.check` re-checks it in a fresh solver);
-    larger ones are proved by the explicit product search alone, and say so.
+    With the z3 engine (and ``validate``) a PROVED verdict on all runs carries a certificate
+    that does not enumerate the product (:mod:`proofs.property_certificates`), which
+    :func:`proofs.check.check` re-checks in a fresh solver; fair-run verdicts have none.
     """
     obs = obligations(mission)
     if not obs:
@@ -163,8 +163,7 @@ def check_properties(mission: Mission, *, engine: str, timeout: float | None = N
     verdicts: list[Verdict] = []
     for ob in obs:
         g = graph(not _reads_spent(ob.formula))
-        verdicts.append(_decide(mission, g, ob, engine, timeout, validate, max_states,
-                                certify_limit))
+        verdicts.append(_decide(mission, g, ob, engine, timeout, validate, max_states))
     return tuple(verdicts)
 
 
@@ -173,8 +172,7 @@ def _reads_spent(f: ltl.Formula) -> bool:
 
 
 def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str,
-            timeout: float | None, validate: bool, max_states: int,
-            certify_limit: int) -> Verdict:
+            timeout: float | None, validate: bool, max_states: int) -> Verdict:
     t0 = time.perf_counter()
     runs = "fair runs" if ob.fair else "all runs"
     if isinstance(graph, str):
@@ -213,13 +211,13 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
     if engine != "z3":
         return Verdict(ob.name, Status.PROVED, message, ob.loc, engine,
                        time.perf_counter() - t0, warnings=warnings)
-    cert = None if ob.fair or not validate else product_certificate(product, certify_limit)
+    cert, why = None, "fair runs" if ob.fair else "not asked for"
+    if validate and not ob.fair:
+        cert, why = certify(product, ob.formula)
     if cert is None:
-        why = "fair runs" if ob.fair else f"more than {certify_limit} product states" \
-            if len(product.pairs) > certify_limit else "not asked for"
         message += f"; proved by the explicit product search, no certificate ({why})"
     else:
-        message += "; rank certificate re-checked by a fresh z3 solver"
+        message += "; certificate re-checked by a fresh z3 solver"
     return Verdict(ob.name, Status.PROVED, message, ob.loc, engine, time.perf_counter() - t0,
                    certificate=cert, warnings=warnings)
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -224,13 +225,12 @@ def test_certificates_recheck_and_a_tampered_one_does_not() -> None:
     props = [v for v in report.verdicts if v.obligation.startswith("property:")]
     assert props and all(v.status is Status.PROVED for v in props)
     for v in props:
-        assert v.certificate is not None and v.certificate.kind == "ltl-rank"
+        assert v.certificate is not None and v.certificate.kind == "ltl-invariant"
         assert recheck(v.certificate)
-        # planted: deny every move that keeps its rank (M false) -> the self-loops of
-        # rows 1 and 5 break it
+        # planted: the start's invariant claimed false -> initiation fails
         broken = Certificate(v.certificate.kind, tuple(
-            s.replace(" R) true (not", " R) false (not").replace(") true (not", ") false (not")
-            for s in v.certificate.smtlib))
+            re.sub(r"(define-fun \|pinv 0 none (\d+)\| \(.*?\) Bool ).*\)$", r"\1false)", s,
+                   flags=re.M) for s in v.certificate.smtlib))
         assert broken != v.certificate and not recheck(broken)
 
 

@@ -59,7 +59,7 @@ def test_the_real_certificates_are_accepted_by_z3_and_cvc5(written: tuple[Missio
     got = recheck_dir(out, mission)
     assert got.accepted, got.problems
     assert got.checks >= 10
-    assert got.standalone == 4 and got.scripts > got.standalone  # + the property's scripts
+    assert got.standalone == got.scripts == 13  # 4 state obligations, giveup, 8 properties
     by_solver = {t.solver: t for t in got.tallies}
     assert by_solver["z3"].unsat == got.checks
     if cvc5_available():

@@ -1,0 +1,604 @@
+"""Certificates for temporal properties that do not enumerate the product (issue 14).
+
+A proof that the product of the mission with the automaton of ``not φ`` has no accepting run
+is stated over the mission's *independent* transition relation
+(:mod:`proofs.transition_relation`, the one the stand-alone certificates of
+:mod:`proofs.certificate_assembly` use) and three claims per *triple* ``(row, outcome that led
+into the state, automaton node)``:
+
+* ``|pinv r o n|`` — an invariant over the variables and the budgets the row carries (those of
+  its SCC of the row graph; every budget when a property reads ``spent``): the values the
+  product reaches there, as a disjunction of merged cubes (:func:`proofs.value_certificates.
+  merge_cubes`) — not one cube per product state;
+* ``|prank r o n|`` — an Int rank over the same state (a constant but where a cycle of triples
+  is broken only by values: then an ``ite`` over cubes) and ``|pacc r o n|`` — the index of an
+  acceptance set the triple's component avoids; ``|prank-max|`` bounds the ranks.
+
+Checks (each ``unsat``, generated here from the mission, the property's formula and the claims
+alone):
+
+* **initiation**: ``init`` and the literals of an initial node ``n`` imply ``|pinv START none n|``;
+* **consecution and ranking**, per triple ``s``, per transition of its row (``|move r k|``, and
+  the stutter of a terminal row or of a stuck state, where a run may stop and repeats its
+  state), per automaton successor ``n'`` whose literals hold in the next state: the target
+  triple ``t`` has ``|pinv t|`` in the next state, and unless the move is a *retry* (a
+  budgeted Fail to ``fail``): ``rank_t > rank_s``, or ``rank_t = rank_s``, ``acc_t = acc_s``
+  and ``n'`` is not in acceptance set ``acc_s``; always ``rank_t <= |prank-max|``.
+
+Why that proves φ: every run has finitely many retries (each needs ``spent < retries`` and
+spends one; budgets never reset, and a budget of an SCC not entered yet is 0: the SCC DAG is
+left for good). After the last one the rank never decreases and is bounded, so it is constant
+from some point on, hence so is ``acc``, and every later state avoids acceptance set ``acc``:
+no run is accepting, no run violates φ. A safety property needs no ranking at all: the
+invariant of every triple whose node reads a violation is ``false``.
+
+What is trusted: the transition relation's generator, this generator and the LTL translation
+(:mod:`proofs.ltl_automaton`, printed in the file's comments). Counterexamples are checked
+independently of all three (:mod:`proofs.ltl_lasso`).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+from proofs.certificate_assembly import CHECK_MARK, CHUNK_MARK, claim_is_term
+from proofs.ltl_automaton import Automaton, translate
+from proofs.property_product import NONE, Product, budget_roles
+from proofs.smt_text import conj, disj
+from proofs.structure import strongly_connected
+from proofs.transition_relation import Move, TransitionRelation, quote
+from proofs.value_certificates import merge_cubes
+from proofs.verdict import Certificate
+from spec import ltl
+from spec.expr import (
+    Arith,
+    BoolOp,
+    Compare,
+    Const,
+    EnumType,
+    Expr,
+    Neg,
+    Not,
+    Value,
+    Var,
+    evaluate,
+)
+from spec.model import Mission, Outcome
+from spec.properties import NO_PARAM, OUTCOME_VALUES, spent_name
+from spec.semantics import Semantics
+
+__all__ = ["KIND", "Claim", "PropertyCertificates", "Triple", "certify", "read_claims"]
+
+KIND = "ltl-invariant"
+#: Source triples per check-sat (one disjunction each).
+TRIPLES_PER_CHECK = 24
+#: Check-sats per self-contained script (the in-process re-check) and per file chunk.
+CHECKS_PER_CHUNK = 8
+
+Triple = tuple[int, str, int]  # row, outcome that led into the state, automaton node
+_PINV = "(define-fun |pinv "
+_PRANK = "(define-fun |prank "
+_PACC = "(define-fun |pacc "
+_PMAX = "(define-fun |prank-max| () Int "
+_HEAD = re.compile(r"(\d+) (none|ok|fail|giveup) (\d+)\| \((.*?)\) (Bool|Int) (.*)\)$")
+
+
+@dataclass(frozen=True, slots=True)
+class Claim:
+    """One triple's claims: its invariant (Bool term), rank and acceptance index (Int terms)."""
+
+    inv: str
+    rank: str
+    acc: str
+
+
+def _name(kind: str, t: Triple) -> str:
+    return quote(f"{kind} {t[0]} {t[1]} {t[2]}")
+
+
+def _int(n: int) -> str:
+    return str(n) if n >= 0 else f"(- {-n})"
+
+
+def _vars(e: Expr) -> set[str]:
+    if isinstance(e, Var):
+        return {e.name}
+    if isinstance(e, (Not, Neg)):
+        return _vars(e.arg)
+    if isinstance(e, (Compare, Arith)):
+        return _vars(e.left) | _vars(e.right)
+    out: set[str] = set()
+    if isinstance(e, BoolOp):
+        for kid in e.args:
+            out |= _vars(kid)
+    return out
+
+
+class PropertyCertificates:
+    """The checks of one obligation's certificate: built from the mission and its formula;
+    :meth:`chunks` adds a set of claims (from :func:`certify`, or read back from a file)."""
+
+    def __init__(self, mission: Mission, formula: ltl.Formula,
+                 aut: Automaton | None = None) -> None:
+        self.mission = mission
+        self.formula = formula
+        self.aut = aut if aut is not None else translate(ltl.Not(formula))
+        self.rel = TransitionRelation(mission)
+        self.sem = Semantics(mission)
+        self.budgeted = list(self.sem.budgeted)
+        self.roles = budget_roles(mission, self.sem)
+        self.spent_atoms = {spent_name(b): b for b in self.budgeted}
+        self.names = {v.name for v in mission.variables}
+        reads_spent = any(n in self.spent_atoms for a in ltl.atoms(formula)
+                          for n in _vars(a.expr) if n not in self.names)
+        self.exact = reads_spent  # the plain run graph: every budget carried
+        self.carried = {r.id: [b for k, b in enumerate(self.budgeted)
+                               if reads_spent or self.roles[r.id][k] == 1]
+                        for r in mission.rows}
+        self._col = {b: k for k, b in enumerate(self.budgeted)}
+
+    # ------------------------------------------------------------ terms
+
+    def params(self, row: int) -> str:
+        parts = [self.rel.params()] + [f"({self.rel.spent[b]} Int)" for b in self.carried[row]]
+        return " ".join(p for p in parts if p)
+
+    def call(self, kind: str, t: Triple, nxt: bool, spent: Mapping[int, str]) -> str:
+        names = list(self.rel.nxt if nxt else self.rel.cur)
+        names += [spent[b] for b in self.carried[t[0]]]
+        return self.rel.call(_name(kind, t), " ".join(names))
+
+    def spent_now(self) -> dict[int, str]:
+        return {b: self.rel.spent[b] for b in self.budgeted}
+
+    def spent_after(self, mv: Move) -> dict[int, str]:
+        """Every budget after ``mv``: one more on a retry, 0 on entering its SCC (not visited
+        before: the SCC DAG is left for good), else as it was."""
+        out = {}
+        src, dst = self.roles[mv.row], self.roles[mv.target]
+        for k, b in enumerate(self.budgeted):
+            if mv.budget == "retry" and mv.row == b:
+                out[b] = f"(+ {self.rel.spent[b]} 1)"
+            elif dst[k] == 1 and src[k] != 1:
+                out[b] = "0"
+            else:
+                out[b] = self.rel.spent[b]
+        return out
+
+    def atom(self, e: Expr, row: int, out: str, nxt: bool, spent: Mapping[int, str]) -> str:
+        """An atom in a state of ``row`` entered by ``out`` (run atoms are then constants)."""
+        if isinstance(e, Const):
+            if isinstance(e.type, EnumType):
+                return str(e.type.values.index(str(e.value)))
+            if isinstance(e.value, bool):
+                return "true" if e.value else "false"
+            return _int(int(e.value))
+        free = _vars(e)
+        if not free & (self.names | set(self.spent_atoms)):
+            r = self.mission.row(row)
+            env: dict[str, Value] = {"row": row, "primitive": r.primitive, "outcome": out,
+                                     "param": r.param if r.param is not None else NO_PARAM}
+            value = evaluate(e, env)
+            if isinstance(value, bool):
+                return "true" if value else "false"
+            if isinstance(value, int):
+                return _int(value)
+            raise ValueError(f"run atom {render_free(free)} outside a comparison")
+        if isinstance(e, Var):
+            if e.name in self.names:
+                return (self.rel.nxt if nxt else self.rel.cur)[self.rel.index[e.name]]
+            if e.name in self.spent_atoms:
+                return spent[self.spent_atoms[e.name]]
+            if e.name == "row":
+                return str(row)
+            raise ValueError(f"run atom {e.name} compared with a variable")
+        if isinstance(e, Not):
+            return f"(not {self.atom(e.arg, row, out, nxt, spent)})"
+        if isinstance(e, BoolOp):
+            args = [self.atom(a, row, out, nxt, spent) for a in e.args]
+            if e.op == "implies":
+                res = args[-1]
+                for a in reversed(args[:-1]):
+                    res = f"(=> {a} {res})"
+                return res
+            return f"({e.op} {' '.join(args)})"
+        if isinstance(e, Compare):
+            a, b = (self.atom(x, row, out, nxt, spent) for x in (e.left, e.right))
+            if e.op == "!=":
+                return f"(not (= {a} {b}))"
+            return f"({'=' if e.op == '==' else e.op} {a} {b})"
+        if isinstance(e, Arith):
+            a, b = (self.atom(x, row, out, nxt, spent) for x in (e.left, e.right))
+            return f"({e.op} {a} {b})"
+        if isinstance(e, Neg):
+            return f"(- {self.atom(e.arg, row, out, nxt, spent)})"
+        raise TypeError(f"not an expression: {e!r}")
+
+    def literals(self, node: int, row: int, out: str, nxt: bool,
+                 spent: Mapping[int, str]) -> str:
+        n = self.aut.nodes[node]
+        lits = [self.atom(a.expr, row, out, nxt, spent) for a in sorted(n.positive, key=repr)]
+        lits += [f"(not {self.atom(a.expr, row, out, nxt, spent)})"
+                 for a in sorted(n.negative, key=repr)]
+        return conj(lits)
+
+    # ------------------------------------------------------------ checks
+
+    def _target(self, s: Triple, t: Triple, claims: Mapping[Triple, Claim], retry: bool,
+                nxt: bool, spent: Mapping[int, str]) -> str:
+        if t not in claims or claims[t].inv == "false":
+            return "false"
+        inv = self.call("pinv", t, nxt, spent)
+        if retry:
+            return inv
+        now = self.spent_now()
+        rs, rt = self.call("prank", s, False, now), self.call("prank", t, nxt, spent)
+        ks, kt = self.call("pacc", s, False, now), self.call("pacc", t, nxt, spent)
+        sets = [k for k, acc in enumerate(self.aut.accepting) if t[2] in acc]
+        inside = disj([f"(= {ks} {k})" for k in sets])
+        avoid = conj([f"(= {rt} {rs})", f"(= {kt} {ks})", f"(<= 0 {ks})",
+                      f"(< {ks} {len(self.aut.accepting)})", f"(not {inside})"])
+        return conj([inv, f"(<= {rt} |prank-max|)", disj([f"(> {rt} {rs})", avoid])])
+
+    def _steps(self, s: Triple, claims: Mapping[Triple, Claim]) -> list[str]:
+        """The negated conditions of every transition out of triple ``s``."""
+        row_id, out, node = s
+        row = self.mission.row(row_id)
+        now = self.spent_now()
+        here = conj(["dom", self.call("pinv", s, False, now)])
+        found: list[str] = []
+        succ = self.aut.succ[node]
+        if row.terminal or self.rel.stuck(row) != "false":
+            stop = "true" if row.terminal else self.rel.stuck(row)
+            for n2 in succ:
+                lits = self.literals(n2, row_id, out, False, now)
+                if lits == "false":
+                    continue
+                there = self._target(s, (row_id, out, n2), claims, False, False, now)
+                found.append(conj([here, stop, lits, f"(not {there})"]))
+        for mv in self.rel.moves.get(row_id, ()):
+            after = self.spent_after(mv)
+            o2 = mv.outcome.value
+            for n2 in succ:
+                lits = self.literals(n2, mv.target, o2, True, after)
+                if lits == "false":
+                    continue
+                there = self._target(s, (mv.target, o2, n2), claims, mv.budget == "retry",
+                                     True, after)
+                found.append(conj([here, mv.name, lits, f"(not {there})"]))
+        return found
+
+    def _initiation(self, claims: Mapping[Triple, Claim]) -> list[str]:
+        start = self.mission.start.id
+        now = self.spent_now()
+        found = []
+        for n in self.aut.initial:
+            lits = self.literals(n, start, NONE, False, now)
+            t = (start, NONE, n)
+            there = "false" if t not in claims or claims[t].inv == "false" else \
+                self.call("pinv", t, False, now)
+            if lits != "false":
+                found.append(conj(["init", lits, f"(not {there})"]))
+        return found
+
+    def definitions(self, triples: Sequence[Triple], claims: Mapping[Triple, Claim]
+                    ) -> list[str]:
+        out = []
+        for t in triples:
+            c = claims.get(t)
+            if c is None:
+                continue
+            p = self.params(t[0])
+            out.append(f"{_PINV}{t[0]} {t[1]} {t[2]}| ({p}) Bool {c.inv})")
+            out.append(f"{_PRANK}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.rank})")
+            out.append(f"{_PACC}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.acc})")
+        return out
+
+    def chunks(self, claims: Mapping[Triple, Claim], rmax: int
+               ) -> list[tuple[str, list[str], list[tuple[str, str]]]]:
+        """``(title, definitions, [(label, negated formula)])`` per chunk, in file order."""
+        out: list[tuple[str, list[str], list[tuple[str, str]]]] = []
+        start = self.mission.start.id
+        init = self._initiation(claims)
+        firsts = sorted(t for t in claims if t[0] == start and t[1] == NONE)
+        out.append(("initiation", [f"{_PMAX}{rmax})"] + self.definitions(firsts, claims),
+                    [("initiation: every initial product state is in the invariant",
+                      disj(init))]))
+        by_row: dict[int, list[Triple]] = {}
+        for t in sorted(claims):
+            if claims[t].inv != "false":
+                by_row.setdefault(t[0], []).append(t)
+        order = {r.id: k for k, r in enumerate(self.mission.rows)}
+        for row_id in sorted(by_row, key=order.__getitem__):
+            sources = by_row[row_id]
+            row = self.mission.row(row_id)
+            checks: list[tuple[Triple, Triple, str]] = []
+            for k in range(0, len(sources), TRIPLES_PER_CHECK):
+                group = sources[k:k + TRIPLES_PER_CHECK]
+                found = [f for s in group for f in self._steps(s, claims)]
+                checks.append((group[0], group[-1], disj(found)))
+            for k in range(0, len(checks), CHECKS_PER_CHUNK):
+                part = checks[k:k + CHECKS_PER_CHUNK]
+                near = set(sources)
+                for mv in self.rel.moves.get(row_id, ()):
+                    near |= {t for t in claims if t[0] == mv.target}
+                defs = [f"{_PMAX}{rmax})"]
+                if self.rel.row_definitions(row_id):
+                    defs.append(self.rel.row_definitions(row_id))
+                defs += self.definitions(sorted(near), claims)
+                labels = [(f"consecution and ranking from row {row_id} {row.label}, triples "
+                           f"{a[1]}/{a[2]}..{b[1]}/{b[2]}", f) for a, b, f in part]
+                out.append((f"row {row_id} {row.label}", defs, labels))
+        return out
+
+    def scripts(self, claims: Mapping[Triple, Claim], rmax: int) -> tuple[str, ...]:
+        """One self-contained script per check (the in-process re-check; z3 or cvc5)."""
+        head = "(set-logic ALL)\n" + self.rel.prelude()
+        out = []
+        for _title, defs, checks in self.chunks(claims, rmax):
+            for label, f in checks:
+                out.append(f"; {self.mission.name}: {label}\n{head}" + "\n".join(defs)
+                           + f"\n(assert {f})\n(check-sat)\n")
+        return tuple(out)
+
+    def standalone(self, claims: Mapping[Triple, Claim], rmax: int, header: str
+                   ) -> tuple[str, tuple[str, ...]]:
+        """The whole problem as one file (the layout of :mod:`proofs.certificate_assembly`:
+        prelude, then scopes of definitions and checks) and its check labels."""
+        lines = [header, "(set-logic ALL)", self.rel.prelude().rstrip("\n"),
+                 "; the automaton of the negated property (the claims are indexed by its nodes):"]
+        lines += [f";   {line}" for line in self.describe().splitlines()]
+        lines.append(CHECK_MARK)
+        labels: list[str] = []
+        for title, defs, checks in self.chunks(claims, rmax):
+            lines += [f"{CHUNK_MARK}{title}", "(push 1)"] + defs
+            for label, f in checks:
+                labels.append(label)
+                lines += [f"; check {len(labels)}: {label}", "(push 1)", f"(assert {f})",
+                          "(check-sat)", "(pop 1)"]
+            lines.append("(pop 1)")
+        return "\n".join(lines) + "\n", tuple(labels)
+
+    def describe(self) -> str:
+        from spec.ltl import render_ltl
+
+        out = [f"formula (negated): {render_ltl(ltl.Not(self.formula))}"]
+        for n in self.aut.nodes:
+            pos = " and ".join(render_ltl(a) for a in sorted(n.positive, key=repr)) or "true"
+            neg = " ".join(f"not {render_ltl(a)}" for a in sorted(n.negative, key=repr))
+            acc = [k for k, a in enumerate(self.aut.accepting) if n.id in a]
+            out.append(f"node {n.id}{' initial' if n.initial else ''}: {pos}"
+                       f"{' and ' + neg if neg else ''}; next {list(self.aut.succ[n.id])}; "
+                       f"in acceptance sets {acc}")
+        out.append(f"{len(self.aut.accepting)} acceptance sets")
+        return "\n".join(out)
+
+
+def render_free(free: set[str]) -> str:
+    return ", ".join(sorted(free))
+
+
+# ---------------------------------------------------------------- claims from the product
+
+
+def certify(product: Product, formula: ltl.Formula) -> tuple[Certificate | None, str]:
+    """The certificate of an empty product (None with why when the claims cannot be stated)."""
+    try:
+        pc = PropertyCertificates(product.mission, formula, product.aut)
+        claims, rmax = _claims(pc, product)
+        scripts = pc.scripts(claims, rmax)
+    except ValueError as exc:
+        return None, str(exc)
+    n = len(product.pairs)
+    live = sum(1 for c in claims.values() if c.inv != "false")
+    return Certificate(KIND, scripts, (
+        f"{n} product states claimed by {live} (row, outcome, node) invariants",
+        "retries are finitely many; otherwise the rank never falls and a run that keeps it "
+        "avoids acceptance set acc")), ""
+
+
+def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Claim], int]:
+    g = product.graph
+    sem = g.sem
+    col = {b: k for k, b in enumerate(sem.budgeted)}
+    triple: list[Triple] = []
+    point: list[tuple[Value, ...]] = []
+    for s, node in product.pairs:
+        state, out = g.labels[s]
+        triple.append((state.row, out, node))
+        point.append(tuple(state.values) + tuple(state.spent[col[b]]
+                                                  for b in pc.carried[state.row]))
+    # the budget-free graph of triples (a retry may go anywhere: they are finitely many)
+    tsucc: dict[Triple, set[Triple]] = {t: set() for t in triple}
+    for i, edges in enumerate(product.succ):
+        for j, outcome in edges:
+            if not _retry(product, i, outcome):
+                tsucc[triple[i]].add(triple[j])
+    nodes = sorted(tsucc)
+    num = {t: k for k, t in enumerate(nodes)}
+    isucc = {num[t]: sorted(num[x] for x in v) for t, v in tsucc.items()}
+    comps = [[nodes[k] for k in comp]
+             for comp in reversed(strongly_connected(list(range(len(nodes))), isucc))]
+    members: dict[Triple, list[int]] = {}
+    for i, t in enumerate(triple):
+        members.setdefault(t, []).append(i)
+    rank_of: list[int] = [0] * len(triple)
+    acc_of: list[int] = [0] * len(triple)
+    base = 0
+    for comp in comps:
+        cyclic = len(comp) > 1 or comp[0] in tsucc[comp[0]]
+        avoid = _avoided(product, {t[2] for t in comp}) if cyclic else 0
+        if avoid is not None:
+            for t in comp:
+                for i in members[t]:
+                    rank_of[i], acc_of[i] = base, avoid
+            base += 1
+            continue
+        # a cycle of triples meets every acceptance set: the values break it; rank the
+        # product states of the component by their own budget-free SCCs
+        inside = frozenset(i for t in comp for i in members[t])
+        succ = {i: sorted({j for j, o in product.succ[i]
+                           if j in inside and not _retry(product, i, o)}) for i in inside}
+        for sub in reversed(strongly_connected(sorted(inside), succ)):
+            cyc = len(sub) > 1 or sub[0] in succ[sub[0]]
+            k = _avoided(product, {product.pairs[i][1] for i in sub}) if cyc else 0
+            if k is None:
+                raise ValueError("a budget-free cycle of the product meets every acceptance "
+                                 "set (the product is not empty)")
+            for i in sub:
+                rank_of[i], acc_of[i] = base, k
+            base += 1
+    domains: list[Sequence[Value]] = [v.domain() for v in pc.mission.variables]
+    claims: dict[Triple, Claim] = {}
+    for t, ids in members.items():
+        doms = domains + [range(0, (pc.mission.row(b).retries or 0) + 1)
+                          for b in pc.carried[t[0]]]
+        inv = _cubes(pc, t[0], [point[i] for i in ids], doms)
+        claims[t] = Claim(inv, _valued(pc, t[0], ids, point, rank_of, doms),
+                          _valued(pc, t[0], ids, point, acc_of, doms))
+    return claims, max(base - 1, 0)
+
+
+def _retry(product: Product, i: int, outcome: Outcome | None) -> bool:
+    """Whether the edge with ``outcome`` out of product state ``i`` spends a budget."""
+    if outcome is not Outcome.FAIL:
+        return False
+    state = product.graph.labels[product.pairs[i][0]][0]
+    row = product.mission.row(state.row)
+    if row.retries is None:
+        return False
+    return state.spent[product.sem.budget_index[row.id]] < row.retries
+
+
+def _avoided(product: Product, nodes: set[int]) -> int | None:
+    for k, acc in enumerate(product.aut.accepting):
+        if not nodes & acc:
+            return k
+    return None
+
+
+def _cubes(pc: PropertyCertificates, row: int, points: Sequence[tuple[Value, ...]],
+           doms: Sequence[Sequence[Value]]) -> str:
+    rel = pc.rel
+    names = list(rel.cur) + [rel.spent[b] for b in pc.carried[row]]
+    nvars = len(rel.cur)
+    out = []
+    for cube in merge_cubes(sorted(set(points), key=repr), doms):
+        parts = []
+        for i, allowed in enumerate(cube):
+            if allowed is None:
+                parts.append(rel.in_domain(i, names[i]) if i < nvars else
+                             f"(and (<= 0 {names[i]}) (<= {names[i]} {max(doms[i])}))")
+                continue
+            vals = sorted(allowed, key=list(doms[i]).index)
+            if i < nvars:
+                parts.append(disj([f"(= {names[i]} {rel.value(i, x)})" for x in vals]))
+            else:
+                parts.append(disj([f"(= {names[i]} {x})" for x in vals]))
+        out.append(conj(parts))
+    return disj(out)
+
+
+def _valued(pc: PropertyCertificates, row: int, ids: Sequence[int],
+            point: Sequence[tuple[Value, ...]], value: Sequence[int],
+            doms: Sequence[Sequence[Value]]) -> str:
+    """An Int term: the constant when every state of the triple has the same value, else an
+    ``ite`` over the cubes of each value."""
+    by: dict[int, list[tuple[Value, ...]]] = {}
+    for i in ids:
+        by.setdefault(value[i], []).append(point[i])
+    if len(by) == 1:
+        return str(next(iter(by)))
+    keys = sorted(by)
+    term = str(keys[-1])
+    for k in reversed(keys[:-1]):
+        term = f"(ite {_cubes(pc, row, by[k], doms)} {k} {term})"
+    return term
+
+
+# ---------------------------------------------------------------- reading claims back
+
+
+def read_claims(text: str) -> tuple[dict[Triple, Claim], int] | None:
+    """The claims of a file or script written above (None when one is malformed, stated
+    twice differently, or not one balanced term)."""
+    parts: dict[Triple, dict[str, str]] = {}
+    rmax: int | None = None
+    for line in text.splitlines():
+        if line.startswith(_PMAX):
+            body = line[len(_PMAX):-1]
+            if not body.isdigit() or (rmax is not None and rmax != int(body)):
+                return None
+            rmax = int(body)
+            continue
+        for prefix, key in ((_PINV, "inv"), (_PRANK, "rank"), (_PACC, "acc")):
+            if not line.startswith(prefix):
+                continue
+            m = _HEAD.match(line[len(prefix):])
+            if m is None or not claim_is_term(m.group(6)):
+                return None
+            t = (int(m.group(1)), m.group(2), int(m.group(3)))
+            got = parts.setdefault(t, {})
+            if got.setdefault(key, m.group(6)) != m.group(6):
+                return None
+    claims = {}
+    for t, got in parts.items():
+        if set(got) != {"inv", "rank", "acc"} or t[1] not in OUTCOME_VALUES:
+            return None
+        claims[t] = Claim(got["inv"], got["rank"], got["acc"])
+    if rmax is None:
+        return None
+    return claims, rmax
+
+
+# ---------------------------------------------------------------- files (``check --out``)
+
+
+def _pc_for(mission: Mission, obligation: str) -> PropertyCertificates | None:
+    from proofs.property_check import obligations
+
+    for ob in obligations(mission):
+        if ob.name == obligation and not ob.fair:
+            return PropertyCertificates(mission, ob.formula)
+    return None
+
+
+def standalone_file(mission: Mission, obligation: str, cert: Certificate, header: str
+                    ) -> tuple[str, tuple[str, ...]] | None:
+    """The stand-alone file of a property's certificate, from the claims in its scripts."""
+    claims: dict[Triple, Claim] = {}
+    rmax = 0
+    for text in cert.smtlib:
+        got = read_claims(text)
+        if got is None:
+            return None
+        claims.update(got[0])
+        rmax = got[1]
+    pc = _pc_for(mission, obligation)
+    if pc is None:
+        return None
+    return pc.standalone(claims, rmax, header)
+
+
+def regenerated(mission: Mission, obligation: str, text: str, header: str
+                ) -> tuple[tuple[str, ...], str]:
+    """The labels of a stand-alone property file that is exactly what ``mission``'s
+    ``obligation`` and the claims read out of it give; else ``()`` and why not."""
+    got = read_claims(text.split(CHECK_MARK, 1)[1] if CHECK_MARK in text else "")
+    if got is None:
+        return (), "has no readable claims (pinv/prank/pacc, one balanced term each)"
+    pc = _pc_for(mission, obligation)
+    if pc is None:
+        return (), "names no temporal obligation of this mission judged on all runs"
+    if any(not mission.has_row(t[0]) or not 0 <= t[2] < len(pc.aut.nodes) for t in got[0]):
+        return (), "claims a row or automaton node this mission's property does not have"
+    try:
+        again, labels = pc.standalone(got[0], got[1], header)
+    except (ValueError, KeyError) as exc:
+        return (), f"cannot be regenerated ({exc})"
+    if again != text:
+        return (), ("is not this property's checks around its claims over this mission's "
+                    "transition relation (edited outside the claims, or another property's?)")
+    return labels, ""
