@@ -6,8 +6,8 @@ SPIN's state space stays finite in memory). Each gets the same four properties (
 response, precedence, existence — Dwyer patterns, all exported as ``ltl`` claims).
 
 * ``aprim``: :func:`proofs.property_check.check_properties` with the z3 engine — automaton
-  translation, the product, the emptiness check, certificates where the product is small
-  enough (:data:`proofs.property_z3.MAX_CERTIFIED_STATES`) and their re-check;
+  translation, the product, the emptiness check, the certificates
+  (:mod:`proofs.property_certificates`) and their re-check;
 * ``spin``: Promela with the ``ltl`` claims, ``spin -a``, ``gcc -O0``, one ``pan -a -N`` per
   claim. Both verdict sets must agree (the script says so when they do not).
 

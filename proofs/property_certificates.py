@@ -59,6 +59,7 @@ from spec.expr import (
     Const,
     EnumType,
     Expr,
+    IntType,
     Neg,
     Not,
     Value,
@@ -228,7 +229,7 @@ class PropertyCertificates:
 
     def _target(self, s: Triple, t: Triple, claims: Mapping[Triple, Claim], retry: bool,
                 nxt: bool, spent: Mapping[int, str]) -> str:
-        if t not in claims or claims[t].inv == "false":
+        if t not in claims:
             return "false"
         inv = self.call("pinv", t, nxt, spent)
         if retry:
@@ -277,8 +278,7 @@ class PropertyCertificates:
         for n in self.aut.initial:
             lits = self.literals(n, start, NONE, False, now)
             t = (start, NONE, n)
-            there = "false" if t not in claims or claims[t].inv == "false" else \
-                self.call("pinv", t, False, now)
+            there = "false" if t not in claims else self.call("pinv", t, False, now)
             if lits != "false":
                 found.append(conj(["init", lits, f"(not {there})"]))
         return found
@@ -308,8 +308,9 @@ class PropertyCertificates:
                       disj(init))]))
         by_row: dict[int, list[Triple]] = {}
         for t in sorted(claims):
-            if claims[t].inv != "false":
-                by_row.setdefault(t[0], []).append(t)
+            if not self.mission.has_row(t[0]) or not 0 <= t[2] < len(self.aut.nodes):
+                raise ValueError(f"a claim for a row or node that does not exist: {t}")
+            by_row.setdefault(t[0], []).append(t)
         order = {r.id: k for k, r in enumerate(self.mission.rows)}
         for row_id in sorted(by_row, key=order.__getitem__):
             sources = by_row[row_id]
@@ -392,9 +393,8 @@ def certify(product: Product, formula: ltl.Formula) -> tuple[Certificate | None,
     except ValueError as exc:
         return None, str(exc)
     n = len(product.pairs)
-    live = sum(1 for c in claims.values() if c.inv != "false")
     return Certificate(KIND, scripts, (
-        f"{n} product states claimed by {live} (row, outcome, node) invariants",
+        f"{n} product states claimed by {len(claims)} (row, outcome, node) invariants",
         "retries are finitely many; otherwise the rank never falls and a run that keeps it "
         "avoids acceptance set acc")), ""
 
@@ -425,6 +425,7 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
     for i, t in enumerate(triple):
         members.setdefault(t, []).append(i)
     rank_of: list[int] = [0] * len(triple)
+    linear: dict[Triple, tuple[str, int]] = {}
     acc_of: list[int] = [0] * len(triple)
     base = 0
     for comp in comps:
@@ -436,9 +437,17 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
                     rank_of[i], acc_of[i] = base, avoid
             base += 1
             continue
-        # a cycle of triples meets every acceptance set: the values break it; rank the
-        # product states of the component by their own budget-free SCCs
+        # a cycle of triples meets every acceptance set: the values break it. First try a
+        # rank linear in one int variable that never moves the wrong way inside it
         inside = frozenset(i for t in comp for i in members[t])
+        got = _linear(pc, product, comp, inside, triple, base)
+        if got is not None:
+            terms, accs, width = got
+            for t in comp:
+                linear[t] = (terms[t], accs[t])
+            base += width
+            continue
+        # else rank the product states of the component by their own budget-free SCCs
         succ = {i: sorted({j for j, o in product.succ[i]
                            if j in inside and not _retry(product, i, o)}) for i in inside}
         for sub in reversed(strongly_connected(sorted(inside), succ)):
@@ -456,9 +465,56 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
         doms = domains + [range(0, (pc.mission.row(b).retries or 0) + 1)
                           for b in pc.carried[t[0]]]
         inv = _cubes(pc, t[0], [point[i] for i in ids], doms)
+        if t in linear:
+            claims[t] = Claim(inv, linear[t][0], str(linear[t][1]))
+            continue
         claims[t] = Claim(inv, _valued(pc, t[0], ids, point, rank_of, doms),
                           _valued(pc, t[0], ids, point, acc_of, doms))
     return claims, max(base - 1, 0)
+
+
+def _linear(pc: PropertyCertificates, product: Product, comp: Sequence[Triple],
+            inside: frozenset[int], triple: Sequence[Triple], base: int
+            ) -> tuple[dict[Triple, str], dict[Triple, int], int] | None:
+    """Ranks ``base + W * d(x) + pos(t)`` for a component of triples whose cycles only the
+    values break: ``d(x)`` is ``hi - x`` (or ``x - lo``) for an int variable that never rises
+    (never falls) along its budget-free edges, ``pos`` the position of the triple among the
+    W components of the edges that leave ``x`` as it is. None when no variable does."""
+    g = product.graph
+    edges = [(i, j) for i in sorted(inside) for j, o in product.succ[i]
+             if j in inside and not _retry(product, i, o)]
+    for k, var in enumerate(pc.mission.variables):
+        if not isinstance(var.type, IntType):
+            continue
+        lo, hi = var.type.lo, var.type.hi
+        value = {i: int(str(g.labels[product.pairs[i][0]][0].values[k])) for i in inside}
+        for sign in (-1, 1):
+            if any(sign * (value[j] - value[i]) < 0 for i, j in edges):
+                continue
+            nodes = sorted(comp)
+            num = {t: n for n, t in enumerate(nodes)}
+            same: dict[int, set[int]] = {n: set() for n in range(len(nodes))}
+            for i, j in edges:
+                if value[i] == value[j]:
+                    same[num[triple[i]]].add(num[triple[j]])
+            subs = list(reversed(strongly_connected(list(range(len(nodes))),
+                                                    {a: sorted(b) for a, b in same.items()})))
+            accs: dict[Triple, int] = {}
+            pos: dict[Triple, int] = {}
+            for p, sub in enumerate(subs):
+                cyclic = len(sub) > 1 or sub[0] in same[sub[0]]
+                avoid = _avoided(product, {nodes[n][2] for n in sub}) if cyclic else 0
+                if avoid is None:
+                    break
+                for n in sub:
+                    accs[nodes[n]], pos[nodes[n]] = avoid, p
+            else:
+                width = len(subs)
+                x = pc.rel.cur[k]
+                d = f"(- {_int(hi)} {x})" if sign < 0 else f"(- {x} {_int(lo)})"
+                terms = {t: f"(+ {base + pos[t]} (* {width} {d}))" for t in comp}
+                return terms, accs, width * (hi - lo + 1)
+    return None
 
 
 def _retry(product: Product, i: int, outcome: Outcome | None) -> bool:

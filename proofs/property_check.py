@@ -12,7 +12,7 @@ Each is decided on the product with the automaton of its negation (:mod:`proofs.
 property_product`). A refutation is checked twice before it is reported — its trace must replay
 on the reference semantics and violate the formula by direct evaluation on the lasso — and with
 ``validate`` a proof counts only once its certificate re-checks in a fresh z3 solver
-(:mod:`proofs.property_z3`).
+(:mod:`proofs.property_certificates`).
 """
 
 from __future__ import annotations

@@ -12,8 +12,9 @@ whose Success is possible also succeeds infinitely often there. The check is the
 refinement: an SCC that enters such a row without an ok edge of that row inside it loses that
 row's states and is split again.
 
-Every verdict is computed by brute force over the explicit product; ``proofs/property_z3.py``
-re-checks its PROVED verdicts with a certificate in a fresh z3 solver.
+Every verdict is computed by brute force over the explicit product;
+``proofs/property_certificates.py`` states its PROVED verdicts as a certificate over the
+mission's independent transition relation, which a fresh solver re-checks.
 """
 
 from __future__ import annotations
