@@ -251,11 +251,12 @@ def test_cli_book_mission_every_property_certified_and_rechecked(tmp_path: Path)
 
 @pytest.mark.slow
 def test_a_larger_mission_is_certified() -> None:
-    """bench/properties.py's ~100-row mission (95 rows, seed 107) with its four properties."""
+    """A 40-row fetch-segment mission (bench/check_scaling.py, seed 47) with bench/properties.py's
+    four properties (bench/property_certificates.py measures the ~100-row one)."""
     from bench.check_scaling import mission_text
     from bench.properties import PROPERTIES
 
-    m = load_mission_text(mission_text(100, 107) + PROPERTIES, "scaling_95.yaml")
+    m = load_mission_text(mission_text(40, 47) + PROPERTIES, "scaling_40.yaml")
     verdicts = check_properties(m, engine="z3")
     proved = [v for v in verdicts if v.status is Status.PROVED]
     assert proved and all(v.certificate is not None and recheck(v.certificate)
