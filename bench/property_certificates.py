@@ -65,7 +65,8 @@ def main() -> None:
         for v in verdicts:
             c = v.certificate
             if v.status is not Status.PROVED or c is None:
-                print(f"{name:>8} {v.obligation:<34} no certificate: {v.message[-60:]}")
+                why = "(fair runs: none)" if v.status is Status.PROVED else "(no proof)"
+                print(f"{name:>8} {v.obligation:<34} {v.status.value} {why}")
                 continue
             states = v.message.split(" product states")[0].rsplit("(", 1)[1]
             claims = c.notes[0].split(" claimed by ")[1].split(" ")[0]

@@ -1,5 +1,5 @@
-"""Agreement on temporal properties (issue 14): the z3 engine (product search + rank
-certificate re-checked by a fresh z3 solver), the explicit engine and SPIN (``ltl`` claims of
+"""Agreement on temporal properties (issue 14): the z3 engine (product search + certificate
+re-checked by a fresh z3 solver), the explicit engine and SPIN (``ltl`` claims of
 the Promela export) give the same verdict on random mission x random formula pairs and on
 every shipped property. Default tier: 40 pairs, no SPIN; slow tier: 300 pairs with SPIN."""
 
@@ -99,3 +99,6 @@ def test_spin_agrees_on_every_shipped_property(tmp_path: Path) -> None:
     exported = [p for p in b.properties if exportable(p.formula)]
     assert len(exported) >= 4
     assert _spin_batch([b, t1], tmp_path) == len(exported) + 1 + 2
+    for v in check_properties(b, engine="z3"):  # every shipped proof certified, re-checked
+        assert v.status is Status.PROVED and v.certificate is not None, v.message
+        assert recheck(v.certificate), v.obligation
