@@ -23,7 +23,7 @@ from proofs.property_check import check_properties, obligations
 from proofs.verdict import Certificate, CheckReport, Status, Verdict
 from spec.loader import load_mission_text
 from spec.model import Mission
-from tests.unit.property_helpers import BOOK, RESPONSE, book_text_with
+from tests.unit.property_helpers import BOOK, RESPONSE, book_text_with, table1_with
 
 ROOT = Path(__file__).resolve().parents[2]
 EVERY_RUN_ENDS = "existence(primitive == GOAL or primitive == GIVEUP)"
@@ -130,6 +130,34 @@ def test_the_real_claims_do_not_prove_a_mutant(response: tuple[Mission, Verdict]
     assert not recheck(_scripts(mutant, claims, rmax))
 
 
+def test_a_certificate_that_does_not_recheck_is_not_reported_proved(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The certificate builder planted to claim the start state away: ``aprim check`` turns
+    the proof UNKNOWN (exit 3) instead of reporting it PROVED; control: unplanted, PROVED."""
+    import proofs.property_check as pc_module
+    from proofs.check import check
+
+    m = table1_with({"p": NEVER_SEARCH_HOLDING})
+    real = pc_module.certify
+
+    def planted(product: object, formula: object) -> tuple[Certificate | None, str]:
+        cert, why = real(product, formula)  # type: ignore[arg-type]
+        assert cert is not None, why
+        claims, rmax = _claims(cert)
+        start = next(t for t in claims if t[0] == 0)
+        claims[start] = Claim("false", claims[start].rank, claims[start].acc)
+        return _scripts(m, claims, rmax), ""
+
+    def verdict() -> Verdict:
+        (v,) = [v for v in check(m).verdicts if v.obligation == "property:p"]
+        return v
+
+    assert verdict().status is Status.PROVED
+    monkeypatch.setattr(pc_module, "certify", planted)
+    v = verdict()
+    assert v.status is Status.UNKNOWN and "did not re-check" in v.message, v.message
+
+
 # ---------------------------------------------------------------- on disk: aprim recheck
 
 
@@ -223,6 +251,22 @@ def test_recheck_rejects_an_edit_outside_the_claims_and_another_mission(
     mutant = book_text_with(NO_BUDGET, {"resp": RESPONSE, "safe": NEVER_SEARCH_HOLDING})
     got = recheck_dir(two[1], mutant, solvers=("z3",))
     assert not got.accepted and "not for" in got.problems[0]
+
+
+def test_recheck_rejects_a_claim_that_smuggles_a_command(two: tuple[Mission, Path],
+                                                         tmp_path: Path) -> None:
+    m, out = two
+    out = _copy(out, tmp_path / "c")
+    file = out / "certificate-property_safe.smt2"
+    lines = file.read_text().splitlines()
+    k = next(i for i, ln in enumerate(lines) if ln.startswith("(define-fun |pinv "))
+    lines[k] = lines[k].rsplit(" Bool ", 1)[0] + " Bool true) (assert false) (push 1)"
+    file.write_text("\n".join(lines) + "\n")
+    _rehash(out)
+    got = recheck_dir(out, m, solvers=("z3",))
+    assert not got.accepted
+    assert got.problems == ("property:safe: script certificate-property_safe.smt2 has no "
+                            "readable claims (pinv/prank/pacc, one balanced term each)",)
 
 
 # ---------------------------------------------------------------- slow: the CLI, bigger
