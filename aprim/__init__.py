@@ -45,13 +45,24 @@ def load(path: str | Path) -> Mission:
 
 def check(mission: Mission | str | Path, *, engine: str = "z3",
           timeout: float | None = None) -> CheckReport:
-    """Prove a mission's obligations; returns a report whose verdicts carry a status."""
+    """Prove a mission's obligations; returns a report whose verdicts carry a status.
+
+    ``timeout`` is seconds for the whole call: given a path, reading the file counts too, and
+    a file not read by then raises :class:`~spec.yaml_source.LoadTimedOut` (a
+    ``TimeoutError``)."""
+    import time
+
     from proofs import check as _check
+    from spec.bundled import resolve_mission_path
+    from spec.loader import load_mission
     from spec.model import Mission as _Mission
 
+    t0 = time.perf_counter()
     if not isinstance(mission, _Mission):
-        mission = load(mission)
-    return _check(mission, engine=engine, timeout=timeout)
+        deadline = None if timeout is None else t0 + timeout
+        mission = load_mission(resolve_mission_path(str(mission)), deadline)
+    left = None if timeout is None else max(0.001, timeout - (time.perf_counter() - t0))
+    return _check(mission, engine=engine, timeout=left)
 
 
 def _mission_and_world(mission: Mission | str | Path, world: str | Path | None,

@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 
-from aprim.cli_support import Subparsers, positive_float
+from aprim.cli_support import EXIT_UNKNOWN, Subparsers, positive_float
 from aprim.output_dir import claim_output_dir, staged_output
 
 __all__ = ["add_check"]
@@ -15,13 +16,21 @@ __all__ = ["add_check"]
 def _cmd_check(args: argparse.Namespace) -> int:
     from spec.bundled import resolve_mission_path
     from spec.loader import load_mission
+    from spec.yaml_source import LoadTimedOut
 
-    mission = load_mission(resolve_mission_path(args.mission))
+    t0 = time.perf_counter()  # --timeout covers reading the mission as well as checking it
+    deadline = None if args.timeout is None else t0 + args.timeout
+    path = resolve_mission_path(args.mission)
+    try:
+        mission = load_mission(path, deadline)
+    except LoadTimedOut as exc:
+        return _timed_out_loading(str(path), args, exc.line)
     target = None if args.out is None else claim_output_dir(args.out, force=args.force)
     from proofs import check, to_smtlib
     from proofs.report import report_json, report_text, write_out_dir
 
-    report = check(mission, engine=args.engine, timeout=args.timeout)
+    left = None if deadline is None else max(0.001, deadline - time.perf_counter())
+    report = check(mission, engine=args.engine, timeout=left)
     if target is not None:
         with staged_output(target) as tmp:
             write_out_dir(report, tmp, to_smtlib(mission))
@@ -33,6 +42,23 @@ def _cmd_check(args: argparse.Namespace) -> int:
             print(f"wrote certificates, SMT-LIB2 obligations, witnesses and counterexamples "
                   f"to {args.out}")
     return report.exit_code()
+
+
+def _timed_out_loading(path: str, args: argparse.Namespace, line: int) -> int:
+    """The whole check's time ran out before the mission was read: every obligation is
+    UNKNOWN (exit 3); nothing is written, since there is no report to write."""
+    message = (f"the --timeout of {args.timeout:g} s ran out while reading the mission "
+               f"(at line {line}); no obligation was decided")
+    if args.json:
+        print(json.dumps({"mission": None, "source": path, "engine": args.engine,
+                          "seconds": round(float(args.timeout), 6), "all_proved": False,
+                          "exit_code": EXIT_UNKNOWN, "verdicts": [], "warnings": [message]},
+                         indent=2))
+    else:
+        print(f"{path}: UNKNOWN: {message}")
+    if args.out is not None:
+        print(f"nothing written to {args.out}")
+    return EXIT_UNKNOWN
 
 
 def add_check(sub: Subparsers) -> None:
@@ -51,6 +77,6 @@ def add_check(sub: Subparsers) -> None:
     p.add_argument("--force", action="store_true",
                    help="write into an existing directory aprim did not make (its files stay)")
     p.add_argument("--timeout", type=positive_float, metavar="S",
-                   help="seconds for the whole check; past it the obligations not yet "
-                   "decided are UNKNOWN (exit 3)")
+                   help="seconds for the whole check, reading the mission included; past it "
+                   "the obligations not yet decided are UNKNOWN (exit 3)")
     p.set_defaults(func=_cmd_check)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import re
+import time
 from pathlib import Path
 
 from spec.errors import Location, SpecError
@@ -25,7 +26,15 @@ from spec.model import (
 )
 from spec.properties import Property, parse_formula, run_atom_types
 from spec.rates import read_outcome_rates
-from spec.yaml_source import YMap, YNode, YScalar, YSeq, parse_yaml, read_yaml_file
+from spec.yaml_source import (
+    LoadTimedOut,
+    YMap,
+    YNode,
+    YScalar,
+    YSeq,
+    parse_yaml,
+    read_yaml_file,
+)
 from spec.yaml_source import kind_of as _kind
 
 __all__ = ["MAX_INT_RANGE", "MAX_ROWS", "load_mission", "load_mission_text"]
@@ -49,9 +58,11 @@ _GIVEUP_ROW_KEYS = _TERMINAL_KEYS | {"giveup"}
 _PROPERTY_KEYS = {"formula", "fair", "doc"}
 
 
-def load_mission(path: str | Path) -> Mission:
-    """Load a mission file; raises :class:`SpecError` on any problem with it."""
-    return _MissionBuilder(str(path)).build(read_yaml_file(path))
+def load_mission(path: str | Path, deadline: float | None = None) -> Mission:
+    """Load a mission file; raises :class:`SpecError` on any problem with it, and
+    :class:`~spec.yaml_source.LoadTimedOut` once ``deadline`` (a ``time.perf_counter()``
+    reading) has passed (checked every few hundred YAML nodes and rows)."""
+    return _MissionBuilder(str(path), deadline).build(read_yaml_file(path, deadline))
 
 
 def load_mission_text(text: str | bytes, file: str = "<text>") -> Mission:
@@ -72,8 +83,9 @@ def _row_name(item: YNode, index: int) -> str:
 
 
 class _MissionBuilder:
-    def __init__(self, file: str) -> None:
+    def __init__(self, file: str, deadline: float | None = None) -> None:
         self.file = file
+        self.deadline = deadline
 
     # ------------------------------------------------------------ small readers
 
@@ -357,6 +369,8 @@ class _MissionBuilder:
         where: dict[int, YNode] = {}
         names: list[str] = []
         for i, item in enumerate(seq.items):
+            if self.deadline is not None and i % 256 == 0 and time.perf_counter() >= self.deadline:
+                raise LoadTimedOut(item.loc.line)
             name = _row_name(item, i)
             names.append(name)
             row = self.row(item, name, types, physical, rates, durations)

@@ -7,9 +7,10 @@ capped, duplicate keys are errors, and the file size is limited.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Union
+from typing import Any, Union
 
 import yaml
 
@@ -18,6 +19,7 @@ from spec.errors import Location, SpecError
 __all__ = [
     "MAX_BYTES",
     "MAX_DEPTH",
+    "LoadTimedOut",
     "Scalar",
     "YMap",
     "YNode",
@@ -73,14 +75,52 @@ class YMap:
 YNode = Union[YScalar, YSeq, YMap]
 
 
-class _NoAliasLoader(yaml.SafeLoader):
-    """The safe loader, refusing aliases where they stand (before anything is expanded)."""
+class _AliasRefusingComposer(yaml.composer.Composer):
+    """PyYAML's composer, refusing aliases where they stand (before anything is expanded), and
+    watching a deadline (``time.perf_counter()`` seconds) every :data:`_DEADLINE_EVERY` nodes."""
+
+    deadline: float | None = None
+    _nodes = 0
 
     def compose_node(self, parent: yaml.Node | None, index: int) -> yaml.Node | None:
-        if self.check_event(yaml.AliasEvent):
-            mark = self.peek_event().start_mark  # type: ignore[no-untyped-call]
+        if self.check_event(yaml.AliasEvent):  # type: ignore[attr-defined]
+            mark = self.peek_event().start_mark  # type: ignore[attr-defined]
             raise _AliasFound(mark.line + 1, mark.column + 1)
+        self._nodes += 1
+        if self.deadline is not None and self._nodes % _DEADLINE_EVERY == 0:
+            if time.perf_counter() >= self.deadline:
+                mark = self.peek_event().start_mark  # type: ignore[attr-defined]
+                raise LoadTimedOut(mark.line + 1)
         return super().compose_node(parent, index)
+
+
+_DEADLINE_EVERY = 256
+
+_CParser: Any = getattr(yaml, "cyaml", None) and getattr(yaml.cyaml, "CParser", None)
+
+if _CParser is not None:
+    class _NoAliasLoader(_AliasRefusingComposer, _CParser,  # type: ignore[misc]
+                         yaml.constructor.SafeConstructor, yaml.resolver.Resolver):
+        """libyaml's scanner and parser (C: ~15x the pure-Python one on a large table) under
+        the pure-Python composer above, so that aliases are refused as they are met and the
+        tree keeps every node's line and column; constructing is the safe constructor's."""
+
+        def __init__(self, stream: str) -> None:
+            _CParser.__init__(self, stream)
+            yaml.composer.Composer.__init__(self)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+else:  # pragma: no cover - PyYAML built without libyaml
+    class _NoAliasLoader(_AliasRefusingComposer, yaml.SafeLoader):  # type: ignore[no-redef]
+        """The pure-Python safe loader with the composer above."""
+
+
+class LoadTimedOut(TimeoutError):
+    """Reading a file ran past the caller's deadline (``line`` is how far it had read)."""
+
+    def __init__(self, line: int) -> None:
+        super().__init__(f"the deadline passed while reading line {line}")
+        self.line = line
 
 
 class _AliasFound(Exception):
@@ -94,13 +134,17 @@ def _loc(file: str, node: yaml.Node) -> Location:
 
 
 class _Builder:
-    def __init__(self, file: str, loader: _NoAliasLoader) -> None:
+    def __init__(self, file: str, loader: _NoAliasLoader, deadline: float | None) -> None:
         self.file = file
         self.loader = loader
+        self.deadline = deadline
         self.seen: set[int] = set()
 
     def build(self, node: yaml.Node, depth: int) -> YNode:
         loc = _loc(self.file, node)
+        if self.deadline is not None and len(self.seen) % _DEADLINE_EVERY == 0:
+            if time.perf_counter() >= self.deadline:
+                raise LoadTimedOut(loc.line)
         if depth > MAX_DEPTH:
             raise SpecError(loc, "", f"nesting deeper than {MAX_DEPTH} levels")
         if id(node) in self.seen:
@@ -135,11 +179,12 @@ class _Builder:
         if not isinstance(value, (str, int, float, bool)) and value is not None:
             # timestamps, binary: keep the text as written
             value = str(node.value)
-        return YScalar(value, loc, node.style is None)
+        return YScalar(value, loc, not node.style)  # libyaml: '', pure Python: None
 
 
-def parse_yaml(text: str | bytes, file: str) -> YNode:
-    """Parse one YAML document into a located tree, or raise a located :class:`SpecError`."""
+def parse_yaml(text: str | bytes, file: str, deadline: float | None = None) -> YNode:
+    """Parse one YAML document into a located tree, or raise a located :class:`SpecError`;
+    past ``deadline`` (a ``time.perf_counter()`` reading) raise :class:`LoadTimedOut`."""
     top = Location(file, 1, 1)
     if isinstance(text, bytes):
         raw = text
@@ -157,6 +202,7 @@ def parse_yaml(text: str | bytes, file: str) -> YNode:
         raise SpecError(Location(file, line, 1), "", "NUL byte in text")
     try:
         loader = _NoAliasLoader(text)
+        loader.deadline = deadline
     except yaml.reader.ReaderError as exc:
         line = text[: exc.position].count("\n") + 1
         raise SpecError(Location(file, line, 1), "", f"invalid YAML: {exc.reason}") from None
@@ -164,6 +210,9 @@ def parse_yaml(text: str | bytes, file: str) -> YNode:
         try:
             node = loader.get_single_node()
         except yaml.MarkedYAMLError as exc:
+            if "nesting depth" in str(exc.problem):  # libyaml's own cap (1,000 levels)
+                raise SpecError(_too_deep_at(text, file), "",
+                                f"nesting deeper than {MAX_DEPTH} levels") from None
             mark = exc.problem_mark or exc.context_mark
             loc = Location(file, mark.line + 1, mark.column + 1) if mark else top
             raise SpecError(loc, "", f"invalid YAML: {exc.problem or exc.context}") from None
@@ -181,7 +230,7 @@ def parse_yaml(text: str | bytes, file: str) -> YNode:
         if node is None:
             raise SpecError(top, "", "the file is empty")
         try:
-            return _Builder(file, loader).build(node, 0)
+            return _Builder(file, loader, deadline).build(node, 0)
         except RecursionError:
             raise SpecError(_too_deep_at(text, file), "",
                             f"nesting deeper than {MAX_DEPTH} levels") from None
@@ -211,8 +260,9 @@ def _too_deep_at(text: str, file: str) -> Location:
     return Location(file, 1, 1)
 
 
-def read_yaml_file(path: str | Path) -> YNode:
-    """Read and parse a YAML file; a missing or unreadable file is a :class:`SpecError` too."""
+def read_yaml_file(path: str | Path, deadline: float | None = None) -> YNode:
+    """Read and parse a YAML file; a missing or unreadable file is a :class:`SpecError` too;
+    past ``deadline`` (``time.perf_counter()``) :class:`LoadTimedOut`."""
     name = str(path)
     p = Path(path)
     try:
@@ -222,7 +272,7 @@ def read_yaml_file(path: str | Path) -> YNode:
             data = fh.read(MAX_BYTES + 1)
     except OSError as exc:
         raise SpecError(Location(name), "", f"cannot read: {exc.strerror or exc}") from None
-    return parse_yaml(data, name)
+    return parse_yaml(data, name, deadline)
 
 
 def kind_of(node: YNode) -> str:

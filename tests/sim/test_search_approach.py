@@ -3,7 +3,8 @@
 The base is put off its planned stop by up to 5 cm and 5°, while odometry believes it is on
 it (what happens after MOVE_TO). SEARCH must find the target on its shelf and report it absent
 on the others; APPROACH must bring the tool to the pre-grasp point within 5 mm, checked
-against the simulator's ground truth; every Fail must leave the arm within 1° per joint of its
+against the simulator's ground truth (with the appearance gap on but the camera's model right:
+a hand-eye calibration error moves the pre-grasp point by what it explains, checked on its own); every Fail must leave the arm within 1° per joint of its
 start.
 """
 
@@ -17,9 +18,10 @@ import numpy.typing as npt
 import pytest
 
 from primitives.base import Call
-from primitives.perception.approach import Approach
+from primitives.perception.approach import Approach, ApproachConfig
 from primitives.perception.search import BookEstimate, Search
 from primitives.world_map import Pose2D, Shelf
+from sim.appearance import Calibration
 from sim.arm_pose import place_base
 from sim.faults import CameraFault, FaultPlan, Occlusion
 from sim.ground_truth import Tolerances, ground_truth
@@ -70,11 +72,35 @@ def _in_true_base(robot: MujocoRobot, p: npt.NDArray[np.float64]) -> npt.NDArray
     return np.array([c * dx + s * dy, -s * dx + c * dy, p[2]])
 
 
+def _without_calibration_error() -> FaultPlan:
+    """The default appearance gap with a perfectly calibrated camera: no servo can see past a
+    wrong camera model, so the servo's own accuracy is measured without one (the same draws
+    otherwise: the calibration is drawn and zeroed, nothing else moves)."""
+    plan = FaultPlan()
+    return dataclasses.replace(plan, appearance=dataclasses.replace(
+        plan.appearance, calibration=Calibration(0.0, 0.0, 0.0, 0.0)))
+
+
+def _calibration_bound(robot: MujocoRobot) -> float:
+    """Worst-case offset of the pre-grasp point a camera model this wrong explains: the mount
+    shift, plus the mount rotation, the focal error and the principal-point shift each seen at
+    the servo's viewing distance (SEARCH's estimate and APPROACH's both come through it)."""
+    cal = robot.calibration
+    d = ApproachConfig().view_distance_m
+    frame = robot.camera_image("hand")
+    assert frame is not None
+    f_px = frame.focal_px
+    return (float(np.linalg.norm(cal.hand_eye_shift))
+            + d * float(np.linalg.norm(cal.hand_eye_rotvec))
+            + d * abs(cal.focal_scale["hand"] - 1.0)
+            + d * float(np.hypot(*cal.principal_shift["hand"])) / f_px)
+
+
 @pytest.mark.parametrize("off", OFFSETS)
 def test_search_then_approach_from_an_off_stop(office: World, off: tuple[float, float, float]
                                                ) -> None:
-    robot = MujocoRobot(office, seed=3, faults=FaultPlan())
-    gap = robot.faults.appearance  # on: the template a photo, the camera off, the map off
+    robot = MujocoRobot(office, seed=3, faults=_without_calibration_error())
+    gap = robot.faults.appearance  # on: the template a photo, noise, lighting, the map off
     entry = target_entry(office, gap, 3)
     told = known_map(office, gap, 3)
     target_shelf = office.target_shelf()
@@ -111,6 +137,35 @@ def test_search_then_approach_from_an_off_stop(office: World, off: tuple[float, 
     assert float(np.linalg.norm(tool - pregrasp)) < 0.005, (tool - pregrasp)
     hand_x = robot.data.site_xmat[site].reshape(3, 3)[:, 0]
     assert math.degrees(math.acos(min(1.0, float(-hand_x @ n)))) < 2.0  # square to the spine
+    assert ground_truth(robot)["near"] is True
+
+
+def test_approach_with_the_camera_model_wrong(office: World) -> None:
+    """The full default gap, the hand camera's model off by a drawn calibration error (±2 %
+    focal, ±3 px, ±3 mm and ±1° of mount): APPROACH still ends at the pre-grasp point within
+    the servo's 5 mm plus what that error explains, square to the spine, ``near`` true."""
+    robot = MujocoRobot(office, seed=3, faults=FaultPlan())
+    assert robot.calibration.hand_eye_rotvec != (0.0, 0.0, 0.0)  # the gap is really on
+    gap = robot.faults.appearance
+    entry = target_entry(office, gap, 3)
+    shelf = next(s for s in known_map(office, gap, 3).shelves
+                 if s.name == office.target_shelf())
+    _stand_off(robot, shelf, (0.05, -0.03, 5.0))
+    s = _search(robot, shelf, entry)
+    assert s.run(Call(row=2, primitive="SEARCH", param="TARGET")).outcome.value == "ok"
+    estimate = s.estimate
+    _stand_off(robot, shelf, (0.05, -0.03, 5.0))
+    approach = Approach(robot, shelf, entry.image, (entry.thickness, entry.height),
+                        lambda: estimate)
+    result = approach.run(Call(row=3, primitive="APPROACH", param="TARGET"))
+    assert result.outcome.value == "ok", result.message
+    spine, n = _spine(robot)
+    pregrasp = spine + n * Tolerances().pregrasp_standoff
+    site = robot.model.site("tool").id
+    error = float(np.linalg.norm(robot.data.site_xpos[site] - pregrasp))
+    assert error < 0.005 + _calibration_bound(robot), (error, _calibration_bound(robot))
+    hand_x = robot.data.site_xmat[site].reshape(3, 3)[:, 0]
+    assert math.degrees(math.acos(min(1.0, float(-hand_x @ n)))) < 2.0
     assert ground_truth(robot)["near"] is True
 
 

@@ -12,14 +12,16 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
 
 from proofs import Status, check
 from proofs.traces import replay
-from spec.loader import load_mission_text
+from spec.loader import load_mission, load_mission_text
 from spec.model import Mission
+from spec.yaml_source import LoadTimedOut
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -152,3 +154,26 @@ def test_timeout_bounds_the_whole_check() -> None:
     assert short.exit_code() == 3
     assert any("timeout" in v.message for v in short.verdicts if v.status is Status.UNKNOWN)
     assert check(mission).exit_code() == 0
+
+
+def test_loading_watches_the_deadline(tmp_path: Path) -> None:
+    """Reading a mission stops at a deadline already past (issue 15: ``--timeout`` covers
+    loading); the control without a deadline loads the same file."""
+    path = tmp_path / "chain.yaml"
+    path.write_text(_long_chain(300))
+    with pytest.raises(LoadTimedOut):
+        load_mission(path, time.perf_counter() - 1.0)
+    assert len(load_mission(path).rows) == 303
+
+
+def test_cli_timeout_covers_reading_the_mission(tmp_path: Path) -> None:
+    """``check --timeout`` on a table too big to read in time: UNKNOWN (exit 3), one line
+    saying where the reading stopped, nothing written to ``--out``; the control proves it."""
+    (tmp_path / "chain.yaml").write_text(_long_chain(2000))
+    got = _aprim("check", "chain.yaml", "--timeout", "0.001", "--out", "d", cwd=tmp_path)
+    assert got.returncode == 3, got.stdout + got.stderr
+    assert "ran out while reading the mission" in got.stdout and "Traceback" not in got.stderr
+    assert not (tmp_path / "d").exists()
+    small = tmp_path / "small.yaml"
+    small.write_text(_long_chain(40))
+    assert _aprim("check", "small.yaml", "--timeout", "600", cwd=tmp_path).returncode == 0
