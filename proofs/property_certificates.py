@@ -134,11 +134,9 @@ class PropertyCertificates:
         self.names = {v.name for v in mission.variables}
         reads_spent = any(n in self.spent_atoms for a in ltl.atoms(formula)
                           for n in _vars(a.expr) if n not in self.names)
-        self.exact = reads_spent  # the plain run graph: every budget carried
         self.carried = {r.id: [b for k, b in enumerate(self.budgeted)
                                if reads_spent or self.roles[r.id][k] == 1]
                         for r in mission.rows}
-        self._col = {b: k for k, b in enumerate(self.budgeted)}
 
     # ------------------------------------------------------------ terms
 
@@ -186,7 +184,7 @@ class PropertyCertificates:
                 return "true" if value else "false"
             if isinstance(value, int):
                 return _int(value)
-            raise ValueError(f"run atom {render_free(free)} outside a comparison")
+            raise ValueError(f"run atom {_render_free(free)} outside a comparison")
         if isinstance(e, Var):
             if e.name in self.names:
                 return (self.rel.nxt if nxt else self.rel.cur)[self.rel.index[e.name]]
@@ -377,7 +375,7 @@ class PropertyCertificates:
         return "\n".join(out)
 
 
-def render_free(free: set[str]) -> str:
+def _render_free(free: set[str]) -> str:
     return ", ".join(sorted(free))
 
 

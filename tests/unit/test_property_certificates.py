@@ -158,6 +158,31 @@ def test_a_certificate_that_does_not_recheck_is_not_reported_proved(
     assert v.status is Status.UNKNOWN and "did not re-check" in v.message, v.message
 
 
+TINY = """mission: tiny
+vars:
+  at: {type: enum, values: [start, shelf], init: start, physical: true}
+rows:
+  - {id: 0, primitive: START, ok: 1}
+  - {id: 1, primitive: MOVE_TO, param: SHELF, post: at == shelf, ok: 2, fail: 1, retries: RETRIES, exhausted: 3}
+  - {id: 2, primitive: GOAL}
+  - {id: 3, primitive: GIVEUP}
+properties:
+  p: always (spent(1) <= 2 and (primitive == GOAL implies at == shelf))
+"""
+
+
+def test_a_property_reading_spent_is_certified_over_every_budget() -> None:
+    m = load_mission_text(TINY.replace("RETRIES", "2"), "tiny.yaml")
+    v = _one(m)
+    assert v.status is Status.PROVED and v.certificate is not None, v.message
+    assert recheck(v.certificate)
+    claims, rmax = _claims(v.certificate)
+    assert any("spent@1" in c.inv for c in claims.values())
+    mutant = load_mission_text(TINY.replace("RETRIES", "3"), "tiny3.yaml")
+    assert _one(mutant).status is Status.REFUTED
+    assert not recheck(_scripts(mutant, claims, rmax))
+
+
 # ---------------------------------------------------------------- on disk: aprim recheck
 
 
