@@ -9,8 +9,9 @@ the property: the counterexample, a lasso (or a finite path when the cycle is a 
 
 **Fair runs** (on request): a run is fair when every row it enters infinitely often in a state
 whose Success is possible also succeeds infinitely often there. The check is the Streett
-refinement: an SCC that enters such a row without an ok edge of that row inside it loses that
-row's states and is split again.
+refinement: an SCC that enters such a row in a state whose Success is possible, without an ok
+edge of that row inside it, loses those states (not the row's other states: a run may visit the
+row forever where its Success is impossible and still be fair) and is split again.
 
 Every verdict is computed by brute force over the explicit product;
 ``proofs/property_certificates.py`` states its PROVED verdicts as a certificate over the
@@ -254,10 +255,11 @@ class Product:
                     continue
                 if fair:
                     unfair = self._unfair_rows(scc)
-                    if unfair:
-                        labels = self.graph.labels
-                        todo.append(frozenset(i for i in scc
-                                              if labels[self.pairs[i][0]][0].row not in unfair))
+                    if unfair:  # a fair run leaves these rows' ok-possible states for good
+                        labels, possible = self.graph.labels, self.graph.ok_possible
+                        todo.append(frozenset(
+                            i for i in scc if not (possible[self.pairs[i][0]]
+                                                   and labels[self.pairs[i][0]][0].row in unfair)))
                         continue
                 found.append(scc)
         if not found:

@@ -234,6 +234,38 @@ def test_certificates_recheck_and_a_tampered_one_does_not() -> None:
         assert broken != v.certificate and not recheck(broken)
 
 
+FAIR_ROW = """mission: fair_row
+vars:
+  x: {type: bool, init: false}
+rows:
+  - {id: 0, primitive: START, ok: 1}
+  - {id: 1, primitive: MOVE_TO, param: A, ok_if: x, ok: 2, fail: 3}
+  - {id: 2, primitive: GOAL}
+  - {id: 3, primitive: SEARCH, param: B, post: POST, on_fail: x, ok: 1, fail: 1}
+  - {id: 4, primitive: GIVEUP}
+properties:
+  g: {formula: eventually (primitive == GOAL or primitive == GIVEUP), fair: true}
+"""
+
+
+def test_fairness_is_owed_only_where_success_is_possible() -> None:
+    """Regression: the Streett refinement removed *every* state of an unfair row. Row 1 can
+    succeed only when x holds; the loop 1 (x false) -fail-> 3 -ok (x false)-> 1 never owes
+    row 1 a Success, so it is a fair run that never ends: REFUTED (it was PROVED). Control:
+    with row 3's ok keeping x true, every loop enters row 1 where it can succeed: PROVED."""
+    m = load_mission_text(FAIR_ROW.replace("POST", "not x"), "fair_row.yaml")
+    (v,) = check_properties(m, engine="explicit")
+    assert v.status is Status.REFUTED and "fair runs" in v.message, v.message
+    (trace,) = v.traces
+    assert trace.loop_start is not None and replay(m, trace) is None
+    assert not holds_on_trace(m, m.properties[0].formula, trace)
+    loop = trace.steps[trace.loop_start:]
+    assert all(s.row != 1 or dict(s.values)["x"] is False for s in loop)
+    control = load_mission_text(FAIR_ROW.replace("POST", "x"), "fair_row.yaml")
+    (c,) = check_properties(control, engine="explicit")
+    assert c.status is Status.PROVED, c.message
+
+
 def test_fair_runs_on_request() -> None:
     """Table 1's MOVE_TO(GOAL) Fail loop is unfair; under fairness the response property is
     refuted only by a run that stops (RELEASE fails, row 9, GIVEUP holding)."""
