@@ -257,7 +257,7 @@ def recheck_dir(out: Path, mission: Mission, *, solvers: Sequence[str] = ("z3", 
             if want not in text.split("\n", 1)[0]:
                 problems.append(f"{name}: script {file.name} does not name this mission")
                 continue
-            if item.get("standalone"):
+            if item.get("standalone") or entry.get("kind") == PROPERTY_KIND:  # never unchecked
                 job = _standalone_job(assembler, name, str(entry.get("kind")), want, file.name,
                                       text, mission, problems)
                 if job is not None:

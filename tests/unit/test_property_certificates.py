@@ -273,6 +273,12 @@ def test_recheck_rejects_an_edit_outside_the_claims_and_another_mission(
     assert not got.accepted and len(got.problems) == 1
     assert "property:safe: script certificate-property_safe.smt2 is not this property's" \
         in got.problems[0]
+    m2 = json.loads((out / MANIFEST).read_text())  # marked as an engine script: still regenerated
+    for item in m2["obligations"]["property:safe"]["scripts"]:
+        item["standalone"] = False
+    (out / MANIFEST).write_text(json.dumps(m2))
+    again = recheck_dir(out, m, solvers=("z3",))
+    assert again.problems == got.problems
     mutant = book_text_with(NO_BUDGET, {"resp": RESPONSE, "safe": NEVER_SEARCH_HOLDING})
     got = recheck_dir(two[1], mutant, solvers=("z3",))
     assert not got.accepted and "not for" in got.problems[0]
