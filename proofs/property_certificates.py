@@ -40,6 +40,7 @@ independently of all three (:mod:`proofs.ltl_lasso`).
 from __future__ import annotations
 
 import re
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -132,6 +133,7 @@ class PropertyCertificates:
         self.roles = budget_roles(mission, self.sem)
         self.spent_atoms = {spent_name(b): b for b in self.budgeted}
         self.names = {v.name for v in mission.variables}
+        self.deadline: float | None = None  # a time.perf_counter() reading; ValueError past it
         reads_spent = any(n in self.spent_atoms for a in ltl.atoms(formula)
                           for n in _vars(a.expr) if n not in self.names)
         self.carried = {r.id: [b for k, b in enumerate(self.budgeted)
@@ -223,6 +225,10 @@ class PropertyCertificates:
                  for a in sorted(n.negative, key=repr)]
         return conj(lits)
 
+    def watch(self) -> None:
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise ValueError("past the timeout")
+
     # ------------------------------------------------------------ checks
 
     def _target(self, s: Triple, t: Triple, claims: Mapping[Triple, Claim], retry: bool,
@@ -243,6 +249,7 @@ class PropertyCertificates:
 
     def _steps(self, s: Triple, claims: Mapping[Triple, Claim]) -> list[str]:
         """The negated conditions of every transition out of triple ``s``."""
+        self.watch()
         row_id, out, node = s
         row = self.mission.row(row_id)
         now = self.spent_now()
@@ -382,10 +389,13 @@ def _render_free(free: set[str]) -> str:
 # ---------------------------------------------------------------- claims from the product
 
 
-def certify(product: Product, formula: ltl.Formula) -> tuple[Certificate | None, str]:
-    """The certificate of an empty product (None with why when the claims cannot be stated)."""
+def certify(product: Product, formula: ltl.Formula, deadline: float | None = None
+            ) -> tuple[Certificate | None, str]:
+    """The certificate of an empty product (None with why when the claims cannot be stated,
+    or when ``deadline``, a ``time.perf_counter()`` reading, passes while it is built)."""
     try:
         pc = PropertyCertificates(product.mission, formula, product.aut)
+        pc.deadline = deadline
         claims, rmax = _claims(pc, product)
         scripts = pc.scripts(claims, rmax)
     except ValueError as exc:
@@ -460,6 +470,7 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
     domains: list[Sequence[Value]] = [v.domain() for v in pc.mission.variables]
     claims: dict[Triple, Claim] = {}
     for t, ids in members.items():
+        pc.watch()
         doms = domains + [range(0, (pc.mission.row(b).retries or 0) + 1)
                           for b in pc.carried[t[0]]]
         inv = _cubes(pc, t[0], [point[i] for i in ids], doms)

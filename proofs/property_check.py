@@ -148,6 +148,7 @@ def check_properties(mission: Mission, *, engine: str, timeout: float | None = N
     obs = obligations(mission)
     if not obs:
         return ()
+    deadline = None if timeout is None else time.perf_counter() + timeout
     sem = Semantics(mission)
     graphs: dict[bool, RunGraph | str] = {}
 
@@ -163,7 +164,7 @@ def check_properties(mission: Mission, *, engine: str, timeout: float | None = N
     verdicts: list[Verdict] = []
     for ob in obs:
         g = graph(not _reads_spent(ob.formula))
-        verdicts.append(_decide(mission, g, ob, engine, timeout, validate, max_states))
+        verdicts.append(_decide(mission, g, ob, engine, deadline, validate, max_states))
     return tuple(verdicts)
 
 
@@ -172,7 +173,7 @@ def _reads_spent(f: ltl.Formula) -> bool:
 
 
 def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str,
-            timeout: float | None, validate: bool, max_states: int) -> Verdict:
+            deadline: float | None, validate: bool, max_states: int) -> Verdict:
     t0 = time.perf_counter()
     runs = "fair runs" if ob.fair else "all runs"
     if isinstance(graph, str):
@@ -204,7 +205,7 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
                        f"{ob.describe}: violated on {runs} by {shape}: {trace.render()}",
                        ob.loc, engine, time.perf_counter() - t0, traces=(trace,),
                        warnings=warnings)
-    if timeout is not None and time.perf_counter() - t0 > timeout:
+    if deadline is not None and time.perf_counter() > deadline:
         return Verdict(ob.name, Status.UNKNOWN, f"{ob.describe}: past the timeout", ob.loc,
                        engine, time.perf_counter() - t0, warnings=warnings)
     message = f"{ob.describe}: holds on {runs} ({len(product.pairs)} product states)"
@@ -213,7 +214,11 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
                        time.perf_counter() - t0, warnings=warnings)
     cert, why = None, "fair runs" if ob.fair else "not asked for"
     if validate and not ob.fair:
-        cert, why = certify(product, ob.formula)
+        cert, why = certify(product, ob.formula, deadline)
+        if cert is None and deadline is not None and time.perf_counter() > deadline:
+            return Verdict(ob.name, Status.UNKNOWN, f"{message}; but the timeout ran out while "
+                           "its certificate was being built, so it is not reported as proved",
+                           ob.loc, engine, time.perf_counter() - t0, warnings=warnings)
     if cert is None:
         message += f"; proved by the explicit product search, no certificate ({why})"
     else:

@@ -183,6 +183,26 @@ def test_a_property_reading_spent_is_certified_over_every_budget() -> None:
     assert not recheck(_scripts(mutant, claims, rmax))
 
 
+def test_the_timeout_covers_building_the_certificate() -> None:
+    """Past the deadline no certificate is built (and check_properties says UNKNOWN, never
+    PROVED without the certificate it owes); control: no deadline, a certificate."""
+    import time
+
+    from proofs.ltl_automaton import translate
+    from proofs.property_certificates import certify
+    from proofs.property_product import Product, RunGraph
+    from spec import ltl
+
+    m = load_mission_text(TINY.replace("RETRIES", "2"), "tiny.yaml")
+    (ob,) = [o for o in obligations(m) if o.name == "property:p"]
+    product = Product(RunGraph(m, quotient=False), translate(ltl.Not(ob.formula)))
+    assert certify(product, ob.formula, time.perf_counter() - 1.0) == (None, "past the timeout")
+    cert, _ = certify(product, ob.formula)
+    assert cert is not None and recheck(cert)
+    (v,) = check_properties(m, engine="z3", timeout=1e-9)
+    assert v.status is Status.UNKNOWN and "timeout" in v.message, v.message
+
+
 # ---------------------------------------------------------------- on disk: aprim recheck
 
 
