@@ -138,10 +138,12 @@ def test_a_certificate_that_does_not_recheck_is_not_reported_proved(
     from proofs.check import check
 
     m = table1_with({"p": NEVER_SEARCH_HOLDING})
-    real = pc_module.certify
+    from proofs.property_certificates import certify as real
 
-    def planted(product: object, formula: object) -> tuple[Certificate | None, str]:
-        cert, why = real(product, formula)  # type: ignore[arg-type]
+
+    def planted(product: object, formula: object, deadline: float | None = None
+                ) -> tuple[Certificate | None, str]:
+        cert, why = real(product, formula, deadline)  # type: ignore[arg-type]
         assert cert is not None, why
         claims, rmax = _claims(cert)
         start = next(t for t in claims if t[0] == 0)
