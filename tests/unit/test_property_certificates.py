@@ -185,6 +185,35 @@ def test_a_property_reading_spent_is_certified_over_every_budget() -> None:
     assert not recheck(_scripts(mutant, claims, rmax))
 
 
+LEX = """mission: lex
+vars:
+  a: {type: int, min: 0, max: 2, init: 2}
+  b: {type: int, min: 0, max: 2, init: 2}
+rows:
+  - {id: 0, primitive: START, ok: 1}
+  - {id: 1, primitive: MOVE_TO, param: X, ok_if: b > 0, post: b == old(b) - 1, ok: 1, fail: 2}
+  - {id: 2, primitive: SEARCH, param: Y, ok_if: a > 0, post: a == old(a) - 1 and b == 2, ok: 1, fail: 3}
+  - {id: 3, primitive: GIVEUP}
+  - {id: 4, primitive: GOAL}
+properties:
+  p: existence(primitive == GIVEUP)
+"""
+
+
+def test_a_cycle_no_single_variable_ranks_is_ranked_state_by_state() -> None:
+    """Row 1's loop lowers b, row 2 lowers a and resets b: a lexicographic (a, b) argument, no
+    one variable ranks it, so the component's states get an ite of ranks. It re-checks; the
+    ranks flattened do not."""
+    m = load_mission_text(LEX, "lex.yaml")
+    v = _one(m)
+    assert v.status is Status.PROVED and v.certificate is not None, v.message
+    claims, rmax = _claims(v.certificate)
+    assert any(c.rank.startswith("(ite ") for c in claims.values())
+    assert recheck(v.certificate)
+    flat = {t: Claim(c.inv, "0", c.acc) for t, c in claims.items()}
+    assert not recheck(_scripts(m, flat, rmax))
+
+
 def test_the_timeout_covers_building_the_certificate() -> None:
     """Past the deadline no certificate is built (and check_properties says UNKNOWN, never
     PROVED without the certificate it owes); control: no deadline, a certificate."""
