@@ -134,6 +134,7 @@ class PropertyCertificates:
         self.spent_atoms = {spent_name(b): b for b in self.budgeted}
         self.names = {v.name for v in mission.variables}
         self.deadline: float | None = None  # a time.perf_counter() reading; ValueError past it
+        self.cubes: dict[tuple[object, ...], str] = {}  # (row, budgets, points) -> formula
         reads_spent = any(n in self.spent_atoms for a in ltl.atoms(formula)
                           for n in _vars(a.expr) if n not in self.names)
         self.carried = {r.id: [b for k, b in enumerate(self.budgeted)
@@ -389,13 +390,18 @@ def _render_free(free: set[str]) -> str:
 # ---------------------------------------------------------------- claims from the product
 
 
-def certify(product: Product, formula: ltl.Formula, deadline: float | None = None
+def certify(product: Product, formula: ltl.Formula, deadline: float | None = None,
+            cubes: dict[tuple[object, ...], str] | None = None
             ) -> tuple[Certificate | None, str]:
     """The certificate of an empty product (None with why when the claims cannot be stated,
-    or when ``deadline``, a ``time.perf_counter()`` reading, passes while it is built)."""
+    or when ``deadline``, a ``time.perf_counter()`` reading, passes while it is built).
+    ``cubes``: merged-cube formulas already written for this mission (a cache the caller
+    shares between the obligations of one mission: their triples often reach the same sets)."""
     try:
         pc = PropertyCertificates(product.mission, formula, product.aut)
         pc.deadline = deadline
+        if cubes is not None:
+            pc.cubes = cubes
         claims, rmax = _claims(pc, product)
         scripts = pc.scripts(claims, rmax)
     except ValueError as exc:
@@ -546,6 +552,15 @@ def _avoided(product: Product, nodes: set[int]) -> int | None:
 
 def _cubes(pc: PropertyCertificates, row: int, points: Sequence[tuple[Value, ...]],
            doms: Sequence[Sequence[Value]]) -> str:
+    key = (row, tuple(pc.carried[row]), frozenset(points))
+    got = pc.cubes.get(key)
+    if got is None:
+        got = pc.cubes[key] = _merged(pc, row, points, doms)
+    return got
+
+
+def _merged(pc: PropertyCertificates, row: int, points: Sequence[tuple[Value, ...]],
+            doms: Sequence[Sequence[Value]]) -> str:
     rel = pc.rel
     names = list(rel.cur) + [rel.spent[b] for b in pc.carried[row]]
     nvars = len(rel.cur)

@@ -162,9 +162,10 @@ def check_properties(mission: Mission, *, engine: str, timeout: float | None = N
         return graphs[quotient]
 
     verdicts: list[Verdict] = []
+    cubes: dict[tuple[object, ...], str] = {}  # merged cubes, shared by the certificates
     for ob in obs:
         g = graph(not _reads_spent(ob.formula))
-        verdicts.append(_decide(mission, g, ob, engine, deadline, validate, max_states))
+        verdicts.append(_decide(mission, g, ob, engine, deadline, validate, max_states, cubes))
     return tuple(verdicts)
 
 
@@ -173,7 +174,8 @@ def _reads_spent(f: ltl.Formula) -> bool:
 
 
 def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str,
-            deadline: float | None, validate: bool, max_states: int) -> Verdict:
+            deadline: float | None, validate: bool, max_states: int,
+            cubes: dict[tuple[object, ...], str]) -> Verdict:
     t0 = time.perf_counter()
     runs = "fair runs" if ob.fair else "all runs"
     if isinstance(graph, str):
@@ -214,7 +216,7 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
                        time.perf_counter() - t0, warnings=warnings)
     cert, why = None, "fair runs" if ob.fair else "not asked for"
     if validate and not ob.fair:
-        cert, why = certify(product, ob.formula, deadline)
+        cert, why = certify(product, ob.formula, deadline, cubes)
         if cert is None and deadline is not None and time.perf_counter() > deadline:
             return Verdict(ob.name, Status.UNKNOWN, f"{message}; but the timeout ran out while "
                            "its certificate was being built, so it is not reported as proved",

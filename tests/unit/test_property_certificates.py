@@ -141,8 +141,8 @@ def test_a_certificate_that_does_not_recheck_is_not_reported_proved(
     from proofs.property_certificates import certify as real
 
 
-    def planted(product: object, formula: object, deadline: float | None = None
-                ) -> tuple[Certificate | None, str]:
+    def planted(product: object, formula: object, deadline: float | None = None,
+                cubes: object = None) -> tuple[Certificate | None, str]:
         cert, why = real(product, formula, deadline)  # type: ignore[arg-type]
         assert cert is not None, why
         claims, rmax = _claims(cert)
