@@ -639,8 +639,8 @@ def read_claims(text: str) -> tuple[dict[Triple, Claim], int] | None:
 def _pc_for(mission: Mission, obligation: str) -> PropertyCertificates | None:
     from proofs.property_check import obligations
 
-    for ob in obligations(mission):
-        if ob.name == obligation and not ob.fair:
+    for ob in obligations(mission):  # a fair one's certificate is its all-runs argument
+        if ob.name == obligation:
             return PropertyCertificates(mission, ob.formula)
     return None
 
@@ -671,7 +671,7 @@ def regenerated(mission: Mission, obligation: str, text: str, header: str
         return (), "has no readable claims (pinv/prank/pacc, one balanced term each)"
     pc = _pc_for(mission, obligation)
     if pc is None:
-        return (), "names no temporal obligation of this mission judged on all runs"
+        return (), "names no temporal obligation of this mission"
     if any(not mission.has_row(t[0]) or not 0 <= t[2] < len(pc.aut.nodes) for t in got[0]):
         return (), "claims a row or automaton node this mission's property does not have"
     try:

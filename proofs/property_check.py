@@ -214,8 +214,13 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
     if engine != "z3":
         return Verdict(ob.name, Status.PROVED, message, ob.loc, engine,
                        time.perf_counter() - t0, warnings=warnings)
-    cert, why = None, "fair runs" if ob.fair else "not asked for"
-    if validate and not ob.fair:
+    cert, why = None, "not asked for"
+    # a fair verdict is certified when the formula holds on all runs (fair runs are some of
+    # them); one that needs fairness has no certificate (a Streett argument, not written)
+    all_runs = not ob.fair or product.accepting_cycle(fair=False) is None
+    if validate and not all_runs:
+        why = "it holds on fair runs only"
+    elif validate:
         cert, why = certify(product, ob.formula, deadline, cubes)
         if cert is None and deadline is not None and time.perf_counter() > deadline:
             return Verdict(ob.name, Status.UNKNOWN, f"{message}; but the timeout ran out while "
@@ -224,7 +229,8 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
     if cert is None:
         message += f"; proved by the explicit product search, no certificate ({why})"
     else:
-        message += "; certificate re-checked by a fresh z3 solver"
+        message += "; certificate re-checked by a fresh z3 solver" + (
+            " (it holds on all runs, so on fair runs)" if ob.fair else "")
     return Verdict(ob.name, Status.PROVED, message, ob.loc, engine, time.perf_counter() - t0,
                    certificate=cert, warnings=warnings)
 

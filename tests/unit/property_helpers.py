@@ -26,6 +26,20 @@ TABLE1 = ROOT / "spec" / "missions" / "book_fetch_table1.yaml"
 
 RESPONSE = "response(holding, not holding or outcome == giveup)"
 
+#: Row 1 can succeed only when x holds; row 3's ok sets x to POST (docs: fair runs)
+FAIR_ROW = """mission: fair_row
+vars:
+  x: {type: bool, init: false}
+rows:
+  - {id: 0, primitive: START, ok: 1}
+  - {id: 1, primitive: MOVE_TO, param: A, ok_if: x, ok: 2, fail: 3}
+  - {id: 2, primitive: GOAL}
+  - {id: 3, primitive: SEARCH, param: B, post: POST, on_fail: x, ok: 1, fail: 1}
+  - {id: 4, primitive: GIVEUP}
+properties:
+  g: {formula: eventually (primitive == GOAL or primitive == GIVEUP), fair: true}
+"""
+
 
 def book() -> Mission:
     return load_mission(BOOK)

@@ -27,6 +27,7 @@ from spec.patterns import PATTERNS, SCOPES
 from spec.properties import parse_formula
 from tests.unit.property_helpers import (
     BOOK,
+    FAIR_ROW,
     RESPONSE,
     ROOT,
     book,
@@ -232,20 +233,6 @@ def test_certificates_recheck_and_a_tampered_one_does_not() -> None:
             re.sub(r"(define-fun \|pinv 0 none (\d+)\| \(.*?\) Bool ).*\)$", r"\1false)", s,
                    flags=re.M) for s in v.certificate.smtlib))
         assert broken != v.certificate and not recheck(broken)
-
-
-FAIR_ROW = """mission: fair_row
-vars:
-  x: {type: bool, init: false}
-rows:
-  - {id: 0, primitive: START, ok: 1}
-  - {id: 1, primitive: MOVE_TO, param: A, ok_if: x, ok: 2, fail: 3}
-  - {id: 2, primitive: GOAL}
-  - {id: 3, primitive: SEARCH, param: B, post: POST, on_fail: x, ok: 1, fail: 1}
-  - {id: 4, primitive: GIVEUP}
-properties:
-  g: {formula: eventually (primitive == GOAL or primitive == GIVEUP), fair: true}
-"""
 
 
 def test_fairness_is_owed_only_where_success_is_possible() -> None:

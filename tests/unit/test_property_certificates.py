@@ -23,7 +23,7 @@ from proofs.property_check import check_properties, obligations
 from proofs.verdict import Certificate, CheckReport, Status, Verdict
 from spec.loader import load_mission_text
 from spec.model import Mission
-from tests.unit.property_helpers import BOOK, RESPONSE, book_text_with, table1_with
+from tests.unit.property_helpers import BOOK, FAIR_ROW, RESPONSE, book_text_with, table1_with
 
 ROOT = Path(__file__).resolve().parents[2]
 EVERY_RUN_ENDS = "existence(primitive == GOAL or primitive == GIVEUP)"
@@ -212,6 +212,23 @@ def test_a_cycle_no_single_variable_ranks_is_ranked_state_by_state() -> None:
     assert recheck(v.certificate)
     flat = {t: Claim(c.inv, "0", c.acc) for t, c in claims.items()}
     assert not recheck(_scripts(m, flat, rmax))
+
+
+def test_a_fair_verdict_is_certified_when_it_holds_on_all_runs() -> None:
+    """Fair runs are some of all runs: a property that holds on all runs carries the all-runs
+    certificate also when it is judged on fair runs; one that needs fairness carries none and
+    says so (control)."""
+    fair = TINY.replace("  p: always (spent(1) <= 2 and (primitive == GOAL implies at == shelf))",
+                        "  p: {formula: 'eventually (primitive == GOAL or primitive == GIVEUP)', "
+                        "fair: true}")
+    m = load_mission_text(fair.replace("RETRIES", "2"), "tiny_fair.yaml")
+    v = _one(m)
+    assert v.status is Status.PROVED and v.certificate is not None, v.message
+    assert "so on fair runs" in v.message and recheck(v.certificate)
+    only_fair = load_mission_text(FAIR_ROW.replace("POST", "x"), "fair_row.yaml")
+    (c,) = check_properties(only_fair, engine="z3")
+    assert c.status is Status.PROVED and c.certificate is None
+    assert "no certificate (it holds on fair runs only)" in c.message, c.message
 
 
 def test_the_timeout_covers_building_the_certificate() -> None:
