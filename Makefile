@@ -16,11 +16,16 @@ demo: $(VENV)/.installed
 	$(VENV)/bin/aprim run --out runs/demo
 	@echo "open runs/demo/report.html"
 
+# Two pytest workers (pytest-xdist; CI has 2 cores). `--dist loadgroup` keeps the tests of one
+# xdist_group (the Ray ones) on one worker. `PYTEST_WORKERS=0 make test` runs in one process.
+PYTEST_WORKERS ?= 2
+XDIST := -n $(PYTEST_WORKERS) --dist loadgroup
+
 test: $(VENV)/.installed
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q $(XDIST)
 
 test-fast: $(VENV)/.installed
-	$(PY) -m pytest -q -m "not slow and not crosscheck"
+	$(PY) -m pytest -q $(XDIST) -m "not slow and not crosscheck"
 
 lint: $(VENV)/.installed
 	$(PY) -m mypy

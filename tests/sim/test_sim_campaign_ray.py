@@ -20,6 +20,7 @@ from spec.loader import load_mission
 
 pytestmark = [
     pytest.mark.slow,
+    pytest.mark.xdist_group("ray"),  # one Ray cluster at a time under `make test`'s two workers
     pytest.mark.skipif(not ray_available(), reason="ray is not installed (aprim[ray])"),
     # well under the global 1500 s: two 2-run campaigns take about 2 min on 2 cores
     pytest.mark.timeout(600),

@@ -84,6 +84,7 @@ def test_wilson_interval() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("ray")  # one Ray cluster at a time under `make test`'s two workers
 @pytest.mark.skipif(not ray_available(), reason="ray is not installed (aprim[ray])")
 def test_ray_engine_agrees_with_local() -> None:
     m = book()
