@@ -12,7 +12,7 @@ Each is decided on the product with the automaton of its negation (:mod:`proofs.
 property_product`). A refutation is checked twice before it is reported — its trace must replay
 on the reference semantics and violate the formula by direct evaluation on the lasso — and with
 ``validate`` a proof counts only once its certificate re-checks in a fresh z3 solver
-(:mod:`proofs.property_z3`).
+(:mod:`proofs.property_certificates`).
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 from proofs.ltl_automaton import translate
 from proofs.ltl_lasso import holds_on_trace
+from proofs.property_certificates import certify
 from proofs.property_product import Product, RunGraph
-from proofs.property_z3 import MAX_CERTIFIED_STATES, product_certificate
 from proofs.traces import make_trace, replay
 from proofs.verdict import Status, Trace, Verdict
 from spec import ltl
@@ -137,17 +137,18 @@ def _giveup_warnings(mission: Mission, sem: Semantics,
 
 
 def check_properties(mission: Mission, *, engine: str, timeout: float | None = None,
-                     validate: bool = True, max_states: int = 2_000_000,
-                     certify_limit: int = MAX_CERTIFIED_STATES) -> tuple[Verdict, ...]:
+                     validate: bool = True, max_states: int = 2_000_000
+                     ) -> tuple[Verdict, ...]:
     """One verdict per temporal obligation of ``mission`` (none when it states none).
 
-    With the z3 engine a PROVED verdict carries a certificate when its product has at most
-    ``certify_limit`` states (:func:`proofs.check.check` re-checks it in a fresh solver);
-    larger ones are proved by the explicit product search alone, and say so.
+    With the z3 engine (and ``validate``) a PROVED verdict on all runs carries a certificate
+    that does not enumerate the product (:mod:`proofs.property_certificates`), which
+    :func:`proofs.check.check` re-checks in a fresh solver; fair-run verdicts have none.
     """
     obs = obligations(mission)
     if not obs:
         return ()
+    deadline = None if timeout is None else time.perf_counter() + timeout
     sem = Semantics(mission)
     graphs: dict[bool, RunGraph | str] = {}
 
@@ -161,10 +162,10 @@ def check_properties(mission: Mission, *, engine: str, timeout: float | None = N
         return graphs[quotient]
 
     verdicts: list[Verdict] = []
+    cubes: dict[tuple[object, ...], str] = {}  # merged cubes, shared by the certificates
     for ob in obs:
         g = graph(not _reads_spent(ob.formula))
-        verdicts.append(_decide(mission, g, ob, engine, timeout, validate, max_states,
-                                certify_limit))
+        verdicts.append(_decide(mission, g, ob, engine, deadline, validate, max_states, cubes))
     return tuple(verdicts)
 
 
@@ -173,8 +174,8 @@ def _reads_spent(f: ltl.Formula) -> bool:
 
 
 def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str,
-            timeout: float | None, validate: bool, max_states: int,
-            certify_limit: int) -> Verdict:
+            deadline: float | None, validate: bool, max_states: int,
+            cubes: dict[tuple[object, ...], str]) -> Verdict:
     t0 = time.perf_counter()
     runs = "fair runs" if ob.fair else "all runs"
     if isinstance(graph, str):
@@ -206,20 +207,30 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
                        f"{ob.describe}: violated on {runs} by {shape}: {trace.render()}",
                        ob.loc, engine, time.perf_counter() - t0, traces=(trace,),
                        warnings=warnings)
-    if timeout is not None and time.perf_counter() - t0 > timeout:
+    if deadline is not None and time.perf_counter() > deadline:
         return Verdict(ob.name, Status.UNKNOWN, f"{ob.describe}: past the timeout", ob.loc,
                        engine, time.perf_counter() - t0, warnings=warnings)
     message = f"{ob.describe}: holds on {runs} ({len(product.pairs)} product states)"
     if engine != "z3":
         return Verdict(ob.name, Status.PROVED, message, ob.loc, engine,
                        time.perf_counter() - t0, warnings=warnings)
-    cert = None if ob.fair or not validate else product_certificate(product, certify_limit)
+    cert, why = None, "not asked for"
+    # a fair verdict is certified when the formula holds on all runs (fair runs are some of
+    # them); one that needs fairness has no certificate (a Streett argument, not written)
+    all_runs = not ob.fair or product.accepting_cycle(fair=False) is None
+    if validate and not all_runs:
+        why = "it holds on fair runs only"
+    elif validate:
+        cert, why = certify(product, ob.formula, deadline, cubes)
+        if cert is None and deadline is not None and time.perf_counter() > deadline:
+            return Verdict(ob.name, Status.UNKNOWN, f"{message}; but the timeout ran out while "
+                           "its certificate was being built, so it is not reported as proved",
+                           ob.loc, engine, time.perf_counter() - t0, warnings=warnings)
     if cert is None:
-        why = "fair runs" if ob.fair else f"more than {certify_limit} product states" \
-            if len(product.pairs) > certify_limit else "not asked for"
         message += f"; proved by the explicit product search, no certificate ({why})"
     else:
-        message += "; rank certificate re-checked by a fresh z3 solver"
+        message += "; certificate re-checked by a fresh z3 solver" + (
+            " (it holds on all runs, so on fair runs)" if ob.fair else "")
     return Verdict(ob.name, Status.PROVED, message, ob.loc, engine, time.perf_counter() - t0,
                    certificate=cert, warnings=warnings)
 
