@@ -52,14 +52,29 @@ def recheck(certificate: Certificate, timeout: float | None = 60.0) -> bool:
         return False
     ctx = z3.Context()  # never the context of the search that found the invariant
     for text in certificate.smtlib:
-        solver = z3.Solver(ctx=ctx)
-        solver.set("random_seed", 0)
-        if timeout is not None:
-            solver.set("timeout", int(timeout * 1000))
         try:
-            solver.from_string(text)
+            formulas = z3.parse_smt2_string(text, ctx=ctx)
         except z3.Z3Exception:
             return False
-        if solver.check() != z3.unsat:
+        # The plain SMT core first (no tactic preprocessing: half the cost on the many small
+        # scripts of a big table); what it does not answer unsat goes to the default solver.
+        if not any(_unsat(make(ctx), formulas, timeout)
+                   for make in (_simple_solver, _default_solver)):
             return False
     return True
+
+
+def _simple_solver(ctx: z3.Context) -> z3.Solver:
+    return z3.SimpleSolver(ctx=ctx)
+
+
+def _default_solver(ctx: z3.Context) -> z3.Solver:
+    return z3.Solver(ctx=ctx)
+
+
+def _unsat(solver: z3.Solver, formulas: z3.AstVector, timeout: float | None) -> bool:
+    solver.set("random_seed", 0)
+    if timeout is not None:
+        solver.set("timeout", int(timeout * 1000))
+    solver.add(formulas)
+    return bool(solver.check() == z3.unsat)

@@ -275,12 +275,16 @@ class ValueChecker:
             tuple[list[int], list[Edge]]]) -> tuple[list[CycleResult], tuple[str, ...]]:
         """Per suffix SCC: ranked (no cycle), or lassos; the exact z3 tier for the rest."""
         results: list[CycleResult] = []
-        scripts: list[str] = []
+        # Ranked components are certified together: one script per ROWS_PER_SCRIPT rows
+        # instead of one per SCC (a 1,000-row table has ~170 of them; each edge's condition
+        # names only its own SCC's ranks, so merging changes no condition).
+        ranked_edges: list[Edge] = []
+        ranks: dict[int, dict[tuple[Value, ...], int]] = {}
         for rows, edges in components:
             comp = self.component(rows, edges)
             if comp.ranks is not None:
-                scripts += self.certs.ranking(
-                    f"no cycle in rows {rows}: rank decreases", edges, comp.ranks)
+                ranked_edges += edges
+                ranks.update(comp.ranks)
                 results.append(CycleResult(False, tuple(rows), tier=0))
                 continue
             found: list[CycleResult] = []
@@ -297,5 +301,7 @@ class ValueChecker:
                 res = checker.decide(rows, edges, tiers=(3,))
                 found.append(res)
             results += found
-        return results, tuple(scripts)
+        scripts = self.certs.ranking("suffix SCCs without a value cycle: rank decreases",
+                                     ranked_edges, ranks) if ranks else ()
+        return results, scripts
 
