@@ -275,8 +275,8 @@ class ValueChecker:
             tuple[list[int], list[Edge]]]) -> tuple[list[CycleResult], tuple[str, ...]]:
         """Per suffix SCC: ranked (no cycle), or lassos; the exact z3 tier for the rest."""
         results: list[CycleResult] = []
-        # Ranked components are certified together: one script per ROWS_PER_SCRIPT rows
-        # instead of one per SCC (a 1,000-row table has ~170 of them; each edge's condition
+        # Ranked components are certified together (shared scripts, each condition once)
+        # instead of a script per SCC (a 1,000-row table has ~170; each edge's condition
         # names only its own SCC's ranks, so merging changes no condition).
         ranked_edges: list[Edge] = []
         ranks: dict[int, dict[tuple[Value, ...], int]] = {}

@@ -24,7 +24,7 @@ from collections.abc import Callable, Sequence
 
 from proofs.smt_text import SmtText, conj, disj, neg
 from proofs.structure import EdgeKind, RowGraph
-from proofs.value_certificates import ROWS_PER_SCRIPT, merge_cubes
+from proofs.value_certificates import chunked, merge_cubes
 from proofs.valuesets import ValueGraph
 from proofs.verdict import Certificate
 from spec.expr import Value
@@ -45,7 +45,6 @@ class CounterCertificates:
         self.text = SmtText(mission)
         self.tracked = vg.tracked
         self.domains: list[Sequence[Value]] = [v.domain() for v in mission.variables]
-        self._order = {r.id: k for k, r in enumerate(mission.rows)}
         self._inv: dict[tuple[int, bool, bool], str] = {}
         self._effects: dict[tuple[int, Outcome], str] = {}
 
@@ -112,16 +111,7 @@ class CounterCertificates:
                 f"(assert {disj(list(formulas))})\n(check-sat)\n")
 
     def _scripts(self, title: str, items: Sequence[tuple[int, str]]) -> tuple[str, ...]:
-        groups: dict[int, list[str]] = {}
-        rows: dict[int, list[int]] = {}
-        for row, f in items:
-            if f == "false":
-                continue
-            k = self._order[row] // ROWS_PER_SCRIPT
-            groups.setdefault(k, []).append(f)
-            rows.setdefault(k, []).append(row)
-        return tuple(self._script(f"{title}: rows {min(rows[k])}..{max(rows[k])}", groups[k])
-                     for k in sorted(groups))
+        return tuple(self._script(t, fs) for t, fs in chunked(title, items))
 
     def inductive(self) -> tuple[str, ...]:
         t = self.text

@@ -26,12 +26,36 @@ from proofs.structure import Edge, EdgeKind, RowGraph
 from spec.expr import Value
 from spec.model import Mission, Outcome
 
-__all__ = ["ValueCertificates", "merge_cubes"]
+__all__ = ["ValueCertificates", "chunked", "merge_cubes"]
 
 Cube = tuple[frozenset[Value] | None, ...]  # None: any value of the variable's domain
 
-#: Rows per verification-condition script (small scripts re-check fast; fewer files).
-ROWS_PER_SCRIPT = 25
+#: Distinct verification conditions per script.
+CONDITIONS_PER_SCRIPT = 64
+
+
+def chunked(title: str, items: Sequence[tuple[int, str]]
+            ) -> list[tuple[str, list[str]]]:
+    """``items`` (row, negated condition) as (title, conditions) per script: each distinct
+    condition text once (a table of repeated blocks repeats the same conditions row after
+    row: the same text is the same formula, unsat once is unsat everywhere), ``false`` left
+    out, in order, :data:`CONDITIONS_PER_SCRIPT` to a script, titled with its rows."""
+    seen: set[str] = set()
+    out: list[tuple[str, list[str]]] = []
+    rows: list[int] = []
+    formulas: list[str] = []
+    for row, f in items:
+        if f == "false" or f in seen:
+            continue
+        seen.add(f)
+        rows.append(row)
+        formulas.append(f)
+        if len(formulas) == CONDITIONS_PER_SCRIPT:
+            out.append((f"{title}: rows {min(rows)}..{max(rows)}", formulas))
+            rows, formulas = [], []
+    if formulas:
+        out.append((f"{title}: rows {min(rows)}..{max(rows)}", formulas))
+    return out
 
 
 def merge_cubes(points: Sequence[tuple[Value, ...]], domains: Sequence[Sequence[Value]]
@@ -74,7 +98,6 @@ class ValueCertificates:
         self._effects: dict[tuple[int, Outcome], str] = {}
         self._inductive: tuple[str, ...] | None = None
         self._cubes: dict[int, list[Cube]] = {}
-        self._order = {r.id: k for k, r in enumerate(mission.rows)}
         self._ranks: dict[int, str] = {}
 
     def inv(self, row: int, nxt: bool = False) -> str:
@@ -131,17 +154,7 @@ class ValueCertificates:
         return out
 
     def _scripts(self, title: str, items: Sequence[tuple[int, str]]) -> tuple[str, ...]:
-        groups: dict[int, list[str]] = {}
-        rows: dict[int, list[int]] = {}
-        order = self._order
-        for row, f in items:
-            if f == "false":
-                continue
-            k = order[row] // ROWS_PER_SCRIPT
-            groups.setdefault(k, []).append(f)
-            rows.setdefault(k, []).append(row)
-        return tuple(self.text.script(f"{title}: rows {min(rows[k])}..{max(rows[k])}",
-                                      groups[k]) for k in sorted(groups))
+        return tuple(self.text.script(t, fs) for t, fs in chunked(title, items))
 
     def inductive(self) -> tuple[str, ...]:
         """init => Inv_start, and Inv_s and T_e => Inv_d' for every edge (negated)."""
