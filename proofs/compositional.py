@@ -65,6 +65,7 @@ class ValueChecker:
         self.sem: Semantics = safety.sem
         self.sets = {r.id: vg.values_at(r.id) for r in self.mission.rows}
         self.certs = ValueCertificates(self.mission, safety.graph, self.sets)
+        self._stuck: dict[tuple[object, ...], str] = {}
 
     # ------------------------------------------------------------ traces
 
@@ -202,10 +203,20 @@ class ValueChecker:
         return res
 
     def stuck_text(self, row: Row) -> str:
-        """Mirror of the value graph's 'maybe stuck' (and of ``Semantics.stuck``)."""
-        t = self.certs.text
+        """Mirror of the value graph's 'maybe stuck' (and of ``Semantics.stuck``); rows alike
+        (same contracts, same missing successors) share one text."""
         if row.terminal:
             return "false"
+        key = (self.safety.enc.signature(row, Outcome.OK),
+               self.safety.enc.signature(row, Outcome.FAIL),
+               row.ok is None, missing_successor(row, Outcome.FAIL))
+        got = self._stuck.get(key)
+        if got is None:
+            got = self._stuck[key] = self._stuck_text(row)
+        return got
+
+    def _stuck_text(self, row: Row) -> str:
+        t = self.certs.text
         parts = [neg(t.holds(row.pre.expr if row.pre else None))]
         if not row.can_give_up:
             enc = self.safety.enc

@@ -128,7 +128,7 @@ def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr
         solver.add(z3.Implies(lit, enc.conj(fs)))
     if solver.check(*tracked.values()) != z3.unsat:
         return ()
-    core = [str(x) for x in solver.unsat_core()]
+    core = [x.decl().name() for x in solver.unsat_core()]  # str() pretty-prints: slow
     return tuple(sorted(_minimise(solver, tracked, core), key=_order))
 
 
@@ -174,7 +174,7 @@ def _minimise(solver: z3.Solver, tracked: dict[str, z3.BoolRef], core: Sequence[
         tried.add(name)
         trial = [n for n in keep if n != name]
         if solver.check(*[tracked[n] for n in trial]) == z3.unsat:
-            smaller = {str(x) for x in solver.unsat_core()}
+            smaller = {x.decl().name() for x in solver.unsat_core()}
             keep = [n for n in trial if n in smaller]
     return keep
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from proofs.smt_text import SmtText, conj, disj, neg
+from proofs.smt_text import SmtText, conj, disj, in_ranges, neg
 from proofs.structure import EdgeKind, RowGraph
 from proofs.value_certificates import chunked, merge_cubes
 from proofs.valuesets import ValueGraph
@@ -80,8 +80,7 @@ class CounterCertificates:
                     if allowed is None:
                         parts.append(t.bound(i, nxt))
                     else:
-                        parts.append(disj([t.equals(i, x, nxt) for x in sorted(
-                            allowed, key=list(self.domains[i]).index)]))
+                        parts.append(t.member(i, allowed, nxt))
                 else:
                     name = f"|spent@{counters[i - n]}|" if claim \
                         else _spent(counters[i - n], nxt)
@@ -89,7 +88,7 @@ class CounterCertificates:
                     if allowed is None:
                         parts.append(f"(and (>= {name} 0) (<= {name} {top}))")
                     else:
-                        parts.append(disj([f"(= {name} {x})" for x in sorted(allowed)]))
+                        parts.append(in_ranges(name, (int(x) for x in allowed)))
             disjuncts.append(conj(parts))
         got = disj(disjuncts)
         self._inv[key] = got

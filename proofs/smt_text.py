@@ -11,7 +11,7 @@ here, so a mistake in this printer shows as a certificate that does not re-check
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 from spec.expr import (
     Arith,
@@ -30,7 +30,7 @@ from spec.expr import (
 )
 from spec.model import Mission, Outcome, Row, RowKind
 
-__all__ = ["SmtText", "conj", "disj", "neg"]
+__all__ = ["SmtText", "conj", "disj", "in_ranges", "neg"]
 
 
 def conj(parts: Sequence[str]) -> str:
@@ -57,6 +57,19 @@ def neg(part: str) -> str:
     if part == "false":
         return "true"
     return f"(not {part})"
+
+
+def in_ranges(name: str, values: Iterable[int]) -> str:
+    """``name`` is one of ``values``, printed as maximal runs of consecutive integers."""
+    runs: list[list[int]] = []
+    for v in sorted(set(values)):
+        if runs and runs[-1][1] == v - 1:
+            runs[-1][1] = v
+        else:
+            runs.append([v, v])
+    return disj([f"(= {name} {_int(lo)})" if lo == hi
+                 else f"(and (>= {name} {_int(lo)}) (<= {name} {_int(hi)}))"
+                 for lo, hi in runs])
 
 
 def _int(n: int) -> str:
@@ -103,6 +116,21 @@ class SmtText:
         if isinstance(self.vars[i].type, BoolType):
             return name if value else f"(not {name})"
         return f"(= {name} {self.literal(i, value)})"
+
+    def member(self, i: int, allowed: Iterable[Value], nxt: bool = False) -> str:
+        """Variable ``i`` takes one of ``allowed``: an int or enum as value ranges (``(and
+        (>= x 0) (<= x 2))`` rather than three equalities), a bool as its literal."""
+        if isinstance(self.vars[i].type, BoolType):
+            return disj([self.equals(i, x, nxt) for x in sorted(allowed, key=bool)])
+        name = (self.nxt if nxt else self.cur)[self.names[i]]
+        codes = [int(self.literal_code(i, x)) for x in allowed]
+        return in_ranges(name, codes)
+
+    def literal_code(self, i: int, value: Value) -> int:
+        t = self.vars[i].type
+        if isinstance(t, EnumType):
+            return t.values.index(str(value))
+        return int(value)
 
     def bound(self, i: int, nxt: bool = False) -> str:
         name = (self.nxt if nxt else self.cur)[self.names[i]]

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+from proofs.encoding import Encoding
 from proofs.smt_text import SmtText, conj, disj, neg
 from proofs.structure import Edge, EdgeKind, RowGraph
 from spec.expr import Value
@@ -97,19 +98,26 @@ class ValueCertificates:
         self._inv: dict[tuple[int, bool], str] = {}
         self._effects: dict[tuple[int, Outcome], str] = {}
         self._inductive: tuple[str, ...] | None = None
-        self._cubes: dict[int, list[Cube]] = {}
+        # Rows alike share one text object (a table of repeated blocks has few distinct
+        # value sets and contracts): building and comparing conditions then costs per
+        # distinct text, not per row.
+        self._by_points: dict[tuple[tuple[Value, ...], ...], tuple[str, str]] = {}
+        self._by_contract: dict[tuple[str, ...], str] = {}
         self._ranks: dict[int, str] = {}
+        self._rank_text: dict[tuple[int, bool], str] = {}
 
     def inv(self, row: int, nxt: bool = False) -> str:
         """``Inv_row`` over the current (or next) state."""
         key = (row, nxt)
         got = self._inv.get(key)
         if got is None:
-            cubes = self._cubes.get(row)
-            if cubes is None:
-                cubes = merge_cubes(self.sets.get(row, ()), self.domains)
-                self._cubes[row] = cubes
-            got = self._formula(cubes, nxt)
+            points = tuple(self.sets.get(row, ()))
+            pair = self._by_points.get(points)
+            if pair is None:
+                cubes = merge_cubes(points, self.domains)
+                pair = (self._formula(cubes, False), self._formula(cubes, True))
+                self._by_points[points] = pair
+            got = pair[nxt]
             self._inv[key] = got
         return got
 
@@ -122,8 +130,7 @@ class ValueCertificates:
                 if allowed is None:
                     parts.append(t.bound(i, nxt))
                 else:
-                    parts.append(disj([t.equals(i, x, nxt) for x in sorted(
-                        allowed, key=self.domains[i].index)]))
+                    parts.append(t.member(i, allowed, nxt))
             disjuncts.append(conj(parts))
         return disj(disjuncts)
 
@@ -139,7 +146,11 @@ class ValueCertificates:
         key = (row, outcome)
         got = self._effects.get(key)
         if got is None:
-            got = self.text.effect(self.mission.row(row), outcome)
+            r = self.mission.row(row)
+            shape = Encoding.signature(r, outcome)  # what the effect depends on
+            got = self._by_contract.get(shape)
+            if got is None:
+                got = self._by_contract[shape] = self.text.effect(r, outcome)
             self._effects[key] = got
         return got
 
@@ -163,10 +174,14 @@ class ValueCertificates:
             start = self.mission.start.id
             init = conj([t.equals(i, v.init) for i, v in enumerate(self.mission.variables)])
             items = [(start, conj([init, neg(self.inv(start))]))]
+            seen: set[tuple[str, ...]] = set()
             for e in self._edges():
                 assert e.dst is not None
-                items.append((e.src, conj([self.inv(e.src), self.effect(e.src, e.kind.outcome),
-                                           neg(self.inv(e.dst, nxt=True))])))
+                parts = (self.inv(e.src), self.effect(e.src, e.kind.outcome),
+                         self.inv(e.dst, nxt=True))
+                if parts not in seen:  # the same condition as an earlier edge's
+                    seen.add(parts)
+                    items.append((e.src, conj([parts[0], parts[1], neg(parts[2])])))
             self._inductive = self._scripts("value invariant is inductive", items)
         return self._inductive
 
@@ -181,15 +196,28 @@ class ValueCertificates:
         items = []
         for row, ranks in rank.items():
             if ranks:
-                self._ranks[row] = self._rank(ranks, False)
+                self._ranks[row] = self._rank_of(row, ranks, False)
+        seen: set[tuple[str, ...]] = set()
         for e in edges:
             assert e.dst is not None
             if not self.sets.get(e.src) or not self.sets.get(e.dst):
                 continue
-            down = f"(< {self._rank(rank[e.dst], True)} {self._rank(rank[e.src], False)})"
-            items.append((e.src, conj([self.inv(e.src), self.effect(e.src, e.kind.outcome),
-                                       self.inv(e.dst, nxt=True), neg(down)])))
+            parts = (self.inv(e.src), self.effect(e.src, e.kind.outcome),
+                     self.inv(e.dst, nxt=True), self._rank_of(e.dst, rank[e.dst], True),
+                     self._rank_of(e.src, rank[e.src], False))
+            if parts in seen:
+                continue
+            seen.add(parts)
+            down = f"(< {parts[3]} {parts[4]})"
+            items.append((e.src, conj([parts[0], parts[1], parts[2], neg(down)])))
         return self._scripts(title, items)
+
+    def _rank_of(self, row: int, ranks: Mapping[tuple[Value, ...], int], nxt: bool) -> str:
+        key = (row, nxt)
+        got = self._rank_text.get(key)
+        if got is None:
+            got = self._rank_text[key] = self._rank(ranks, nxt)
+        return got
 
     def _rank(self, ranks: Mapping[tuple[Value, ...], int], nxt: bool) -> str:
         items = sorted(ranks.items(), key=lambda kv: kv[1])
