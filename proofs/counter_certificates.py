@@ -23,7 +23,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 
 from proofs.smt_text import SmtText, conj, disj, in_ranges, neg
-from proofs.structure import EdgeKind, RowGraph
+from proofs.structure import EdgeKind, RowGraph, contract_signature
 from proofs.value_certificates import chunked, merge_cubes
 from proofs.valuesets import ValueGraph
 from proofs.verdict import Certificate
@@ -47,6 +47,8 @@ class CounterCertificates:
         self.domains: list[Sequence[Value]] = [v.domain() for v in mission.variables]
         self._inv: dict[tuple[int, bool, bool], str] = {}
         self._effects: dict[tuple[int, Outcome], str] = {}
+        self._by_points: dict[tuple[object, ...], str] = {}
+        self._by_contract: dict[tuple[str, ...], str] = {}
 
     def counters(self, row: int) -> tuple[int, ...]:
         """The tracked budgets of ``row``'s SCC (the ones its invariant mentions)."""
@@ -65,9 +67,18 @@ class CounterCertificates:
         if got is not None:
             return got
         counters = self.counters(row)
-        points = list(dict.fromkeys(
+        points = tuple(dict.fromkeys(
             self.vg.nodes[i][1] + tuple(self.vg.known_spent(i)[b] for b in counters)
             for i in self.vg.by_row.get(row, ())))
+        shared = (points, counters, nxt, claim)  # rows alike share one text
+        got = self._by_points.get(shared)
+        if got is None:
+            got = self._by_points[shared] = self._formula(points, counters, nxt, claim)
+        self._inv[key] = got
+        return got
+
+    def _formula(self, points: Sequence[tuple[Value, ...]], counters: Sequence[int],
+                 nxt: bool, claim: bool) -> str:
         n = len(self.domains)
         domains = self.domains + [list(range((self.mission.row(b).retries or 0) + 1))
                                   for b in counters]
@@ -90,15 +101,17 @@ class CounterCertificates:
                     else:
                         parts.append(in_ranges(name, (int(x) for x in allowed)))
             disjuncts.append(conj(parts))
-        got = disj(disjuncts)
-        self._inv[key] = got
-        return got
+        return disj(disjuncts)
 
     def _effect(self, row: int, outcome: Outcome) -> str:
         key = (row, outcome)
         got = self._effects.get(key)
         if got is None:
-            got = self.text.effect(self.mission.row(row), outcome)
+            r = self.mission.row(row)
+            shape = contract_signature(r, outcome)
+            got = self._by_contract.get(shape)
+            if got is None:
+                got = self._by_contract[shape] = self.text.effect(r, outcome)
             self._effects[key] = got
         return got
 
@@ -118,6 +131,7 @@ class CounterCertificates:
         init = conj([t.equals(i, v.init) for i, v in enumerate(self.mission.variables)]
                     + [f"(= {_spent(b)} 0)" for b in self.counters(start)])
         items = [(start, conj([init, neg(self.inv(start))]))]
+        seen: set[tuple[str, ...]] = set()
         for e in self.graph.edges:
             if e.dst is None or not self.vg.by_row.get(e.src):
                 continue
@@ -137,7 +151,10 @@ class CounterCertificates:
                 else:
                     parts.append(f"(= {_spent(b, True)} {_spent(b)})")
             parts.append(neg(self.inv(e.dst, nxt=True)))
-            items.append((e.src, conj(parts)))
+            key = tuple(parts)
+            if key not in seen:  # the same condition as an earlier edge's
+                seen.add(key)
+                items.append((e.src, conj(parts)))
         return self._scripts("refined invariant is inductive", items)
 
     def certificate(self, bad_text: Callable[[Row], str], rows: Sequence[Row],

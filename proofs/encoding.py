@@ -21,6 +21,7 @@ from collections.abc import Mapping, Sequence
 
 import z3
 
+from proofs.structure import contract_signature
 from spec.expr import (
     Arith,
     BoolOp,
@@ -231,9 +232,7 @@ class Encoding:
     @staticmethod
     def signature(row: Row, outcome: Outcome) -> tuple[str, ...]:
         """What :meth:`possible` and :meth:`effect` depend on (rows alike share one QE)."""
-        texts = tuple("" if c is None else repr(c.expr)
-                      for c in (row.pre, row.ok_if, row.fail_if, row.post, row.on_fail))
-        return (outcome.value, row.kind.value, str(row.can_give_up)) + texts
+        return contract_signature(row, outcome)
 
     def possible(self, row: Row, outcome: Outcome) -> z3.BoolRef:
         """Quantifier-free: some successor values exist for ``outcome`` from ``self.cur``."""

@@ -16,16 +16,26 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from enum import Enum
 
-from spec.model import Mission, Outcome, RowKind
+from spec.model import Mission, Outcome, Row, RowKind
 
 __all__ = [
     "Edge",
     "EdgeKind",
     "RowGraph",
+    "contract_signature",
     "elementary_cycles",
     "feedback_vertices",
     "strongly_connected",
 ]
+
+
+def contract_signature(row: Row, outcome: Outcome) -> tuple[str, ...]:
+    """What a row's ``outcome`` does, whatever its id and successors: guard (kind, ``pre``,
+    ``ok_if``, ``fail_if``, give-up), contract (``post`` or ``on_fail``). Rows with the same
+    signature allow the same values and leave the same successor values."""
+    texts = tuple("" if c is None else repr(c.expr)
+                  for c in (row.pre, row.ok_if, row.fail_if, row.post, row.on_fail))
+    return (outcome.value, row.kind.value, str(row.can_give_up)) + texts
 
 
 class EdgeKind(str, Enum):

@@ -21,9 +21,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from proofs.encoding import Encoding
 from proofs.smt_text import SmtText, conj, disj, neg
-from proofs.structure import Edge, EdgeKind, RowGraph
+from proofs.structure import Edge, EdgeKind, RowGraph, contract_signature
 from spec.expr import Value
 from spec.model import Mission, Outcome
 
@@ -147,7 +146,7 @@ class ValueCertificates:
         got = self._effects.get(key)
         if got is None:
             r = self.mission.row(row)
-            shape = Encoding.signature(r, outcome)  # what the effect depends on
+            shape = contract_signature(r, outcome)  # what the effect depends on
             got = self._by_contract.get(shape)
             if got is None:
                 got = self._by_contract[shape] = self.text.effect(r, outcome)

@@ -26,7 +26,7 @@ import time
 from collections import deque
 from collections.abc import Mapping, Sequence
 
-from proofs.structure import EdgeKind, strongly_connected
+from proofs.structure import EdgeKind, contract_signature, strongly_connected
 from spec.expr import Expr, Value, evaluate, mentioned, uses_old
 from spec.model import Mission, Outcome, Row
 from spec.semantics import MAX_ENUMERATION, EnumerationLimit, guard_allows
@@ -50,6 +50,9 @@ class Images:
         self._holds: dict[tuple[int, tuple[Value, ...]], bool] = {}
         self._solved: dict[tuple[int, str, tuple[Value, ...]], _Solved] = {}
         self._shapes: dict[tuple[int, str], tuple[tuple[int, ...], tuple[int, ...]]] = {}
+        self._shape_ids: dict[tuple[int, Outcome], int] = {}
+        self._shape_of: dict[tuple[str, ...], int] = {}
+        self._targets: dict[tuple[int, tuple[Value, ...]], tuple[tuple[Value, ...], ...]] = {}
 
     def holds(self, expr: Expr | None, values: tuple[Value, ...]) -> bool:
         """``expr`` (no ``old``) on ``values``; memoised per expression and what it reads."""
@@ -73,7 +76,22 @@ class Images:
 
     def targets(self, row: Row, outcome: Outcome, values: tuple[Value, ...]
                 ) -> tuple[tuple[Value, ...], ...]:
-        """Every value vector ``outcome`` can leave (empty when it is impossible)."""
+        """Every value vector ``outcome`` can leave (empty when it is impossible); memoised
+        per row shape (rows with the same contracts share answers: a table of repeated
+        blocks asks each question once per block shape, not once per row)."""
+        shape = self._shape_ids.get((row.id, outcome))
+        if shape is None:
+            sig = contract_signature(row, outcome)
+            shape = self._shape_of.setdefault(sig, len(self._shape_of))
+            self._shape_ids[(row.id, outcome)] = shape
+        key = (shape, values)
+        got = self._targets.get(key)
+        if got is None:
+            got = self._targets[key] = self._targets_of(row, outcome, values)
+        return got
+
+    def _targets_of(self, row: Row, outcome: Outcome, values: tuple[Value, ...]
+                    ) -> tuple[tuple[Value, ...], ...]:
         if not self.guard(row, outcome, values):
             return ()
         if outcome is Outcome.GIVEUP:
