@@ -41,6 +41,28 @@ def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr
     1,000-step trace costs what its few relevant variables cost."""
     if must_hold is None or trace.loop_start is not None or not trace.steps:
         return ()
+    # Suffix windows first (32 steps, doubling): with the window's first state left free
+    # (bounds only), an unsat window is a core of the whole trace; on a 10,000-row table the
+    # contracts that force a violation are near its end, and the whole trace's cone (a
+    # variable's frame chain back to the start) costs seconds to build and solve.
+    last = len(trace.steps) - 1
+    window = WINDOW
+    while True:
+        lo = max(0, last - window)
+        got = _core(mission, enc, trace, must_hold, timeout, lo)
+        if got is not None or lo == 0:
+            return got or ()
+        window *= 2
+
+
+#: Steps of the first suffix window :func:`contract_core` tries.
+WINDOW = 32
+
+
+def _core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr,
+          timeout: float | None, lo: int) -> tuple[str, ...] | None:
+    """The minimised core of the pieces of steps ``lo..`` (``init`` only when ``lo`` is 0);
+    None when they do not force the violation."""
     ctx = enc.ctx
     names = enc.names
     index = {n: i for i, n in enumerate(names)}
@@ -71,10 +93,13 @@ def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr
 
     def guard(row: Row, outcome: Outcome, k: int) -> z3.BoolRef:
         return enc.own_guard(row, outcome, vec(k))
-    for i in range(len(names)):
-        pieces.append(("init", frozenset({(0, i)}),
-                       partial(initial, i)))
+    if lo == 0:
+        for i in range(len(names)):
+            pieces.append(("init", frozenset({(0, i)}),
+                           partial(initial, i)))
     for k, step in enumerate(trace.steps[:-1]):
+        if k < lo:
+            continue
         row = mission.row(step.row)
         outcome = step.outcome
         assert outcome is not None
@@ -127,7 +152,7 @@ def contract_core(mission: Mission, enc: Encoding, trace: Trace, must_hold: Expr
         tracked[name] = lit
         solver.add(z3.Implies(lit, enc.conj(fs)))
     if solver.check(*tracked.values()) != z3.unsat:
-        return ()
+        return None
     core = [x.decl().name() for x in solver.unsat_core()]  # str() pretty-prints: slow
     return tuple(sorted(_minimise(solver, tracked, core), key=_order))
 
