@@ -14,16 +14,18 @@ variables end in ``'`` (budgets after a move are terms, see ``move``). Definitio
 
 * ``dom`` — every current variable within its domain;
 * ``init`` — the initial state (START row, initial values, no budget spent);
-* ``|eff r o|`` (parameters: current then next variables) — outcome ``o`` of row ``r`` is
-  allowed and leads from the current values to the next ones (guard with ``pre``, frame rule,
-  bounds of the changed variables, the contract);
+* ``|effect k|`` (parameters: current then next variables) — an outcome is allowed and
+  leads from the current values to the next ones (guard with ``pre``, frame rule, bounds of
+  the changed variables, the contract); one definition per distinct effect, in the prelude,
+  named by every row outcome that has it (:meth:`TransitionRelation.eff_name`);
 * ``|move r k|`` — the k-th transition out of row ``r``: an effect, the budget condition
   (a budgeted Fail goes to ``fail`` while ``spent@r < retries``, to ``exhausted`` after) and
   ``pc' = target``; :attr:`TransitionRelation.moves` lists them with their target and budget
   kind (a ``retry`` move spends one: ``spent@r' = spent@r + 1``; every other move leaves every
   budget as it is) so that checks can be stated per transition;
-* ``|can r o|`` — outcome ``o`` of row ``r`` has some successor values (an ``exists`` over
-  the next values when its contract leaves any free, otherwise quantifier-free).
+* ``|possible k|`` — an effect has some successor values (an ``exists`` over the next
+  values when its contract leaves any free, otherwise quantifier-free), shared the same way
+  (:meth:`TransitionRelation.can_name`).
 """
 
 from __future__ import annotations
@@ -52,7 +54,7 @@ from spec.model import Mission, Outcome, Row, RowKind
 __all__ = ["FORMAT", "Move", "TransitionRelation", "quote"]
 
 #: Named in every prelude, so that a change of this generator's output is visible.
-FORMAT = "aprim-transition-relation/1"
+FORMAT = "aprim-transition-relation/2"
 
 
 def quote(name: str) -> str:
@@ -93,6 +95,8 @@ class TransitionRelation:
         self.physical = frozenset(v.name for v in mission.variables if v.physical)
         self.moves: dict[int, tuple[Move, ...]] = {}
         self._rows: dict[int, str] = {}
+        self._eff_of: dict[tuple[int, Outcome], str] = {}
+        self._can_of: dict[tuple[int, Outcome], str] = {}
         self._text = self._build()
 
     # ------------------------------------------------------------ terms
@@ -205,9 +209,8 @@ class TransitionRelation:
             parts.append(self.term(e, self.nxt, self.cur))
         return _and(parts)
 
-    def _can(self, row: Row, outcome: Outcome) -> str:
+    def _can(self, row: Row, outcome: Outcome, eff: str) -> str:
         _, free = self.changed(row, outcome)
-        eff = self.eff_name(row.id, outcome)
         if not free:
             return self.call(eff, " ".join(self.cur + self.cur))
         nxt = [self.nxt[i] if v.name in free else self.cur[i] for i, v in enumerate(self.vars)]
@@ -215,13 +218,13 @@ class TransitionRelation:
                          if v.name in free)
         return f"(exists ({bound}) {self.call(eff, ' '.join(self.cur + tuple(nxt)))})"
 
-    @staticmethod
-    def eff_name(row: int, outcome: Outcome) -> str:
-        return quote(f"eff {row} {outcome.value}")
+    def eff_name(self, row: int, outcome: Outcome) -> str:
+        """The shared ``|effect k|`` that row ``row``'s ``outcome`` is."""
+        return self._eff_of[(row, outcome)]
 
-    @staticmethod
-    def can_name(row: int, outcome: Outcome) -> str:
-        return quote(f"can {row} {outcome.value}")
+    def can_name(self, row: int, outcome: Outcome) -> str:
+        """The shared ``|possible k|`` of row ``row``'s ``outcome``."""
+        return self._can_of[(row, outcome)]
 
     def _moves(self, row: Row, effects: dict[Outcome, str]) -> list[tuple[Move, str]]:
         """``Semantics.next_row`` per outcome: (move, its defining formula)."""
@@ -268,17 +271,34 @@ class TransitionRelation:
         init += [f"(= {self.spent[r.id]} 0)" for r in self.budgeted]
         lines.append(f"(define-fun init () Bool {_and(init)})")
         pars = (self.params() + " " + self.params(nxt=True)).strip()
+        # One definition per distinct effect (and its 'possible'): rows of the same contracts
+        # name the same one, so a table of repeated blocks states each effect once.
+        shared: dict[str, str] = {}
+        possible: dict[str, str] = {}
+        per_row: dict[int, dict[Outcome, str]] = {}
+        for row in m.rows:
+            if row.terminal:
+                continue
+            effects = per_row[row.id] = {o: self._effect(row, o) for o in Outcome}
+            for o in Outcome:
+                name = shared.get(effects[o])
+                if name is None:
+                    name = shared[effects[o]] = quote(f"effect {len(shared)}")
+                    lines.append(f"(define-fun {name} ({pars}) Bool {effects[o]})")
+                self._eff_of[(row.id, o)] = name
+                can = self._can(row, o, name)
+                cname = possible.get(can)
+                if cname is None:
+                    cname = possible[can] = quote(f"possible {len(possible)}")
+                    lines.append(f"(define-fun {cname} () Bool {can})")
+                self._can_of[(row.id, o)] = cname
         for row in m.rows:
             if row.terminal:
                 self._rows[row.id] = ""
                 self.moves[row.id] = ()
                 continue
-            effects = {o: self._effect(row, o) for o in Outcome}
+            effects = per_row[row.id]
             defs = [f"; row {row.id} {row.label}"]
-            defs += [f"(define-fun {self.eff_name(row.id, o)} ({pars}) Bool {effects[o]})"
-                     for o in Outcome]
-            defs += [f"(define-fun {self.can_name(row.id, o)} () Bool {self._can(row, o)})"
-                     for o in Outcome]
             moves = self._moves(row, effects)
             self.moves[row.id] = tuple(mv for mv, _ in moves)
             defs += [f"(define-fun {mv.name} () Bool {body})" for mv, body in moves]
@@ -290,7 +310,8 @@ class TransitionRelation:
         return self._text
 
     def row_definitions(self, row: int) -> str:
-        """Row ``row``'s ``eff``, ``can`` and ``move`` definitions (empty for terminal rows):
+        """Row ``row``'s ``move`` definitions (empty for terminal rows; the effects they name
+        are shared, in the prelude):
         a certificate states them in the scope of the checks that use them, so that a solver
         holds a few rows' definitions at a time (cvc5's cost per check-sat grows with the
         number of definitions in scope)."""
