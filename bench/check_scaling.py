@@ -153,7 +153,8 @@ def _capped(which: str, text: str, cap: float) -> str:
     return f"{time.perf_counter() - t0:.2f}s {got}"
 
 
-def hard(sizes: list[int], cap: float, tool_cap: float, seed: int) -> None:
+def hard(sizes: list[int], cap: float, tool_cap: float, seed: int,
+         cases: list[str] | None = None) -> None:
     from hard_tables import CASES, hard_mission_text
 
     import proofs.safety as safety
@@ -188,16 +189,18 @@ def hard(sizes: list[int], cap: float, tool_cap: float, seed: int) -> None:
           f"SPIN/Storm capped at {tool_cap:g} s (local budgets); base s: the same check with "
           "budget refinement off (the whole-prefix exact query before it), same cap; "
           "ratio = base / z3")
-    print(f"{'rows':>6} {'case':<15} {'z3 s':>7} {'exact q':>7} {'base s':>7} {'ratio':>7}  "
-          f"{'z3 verdicts':<60} {'SPIN':<28} Storm")
+    print("cpu s: the z3 check's process CPU seconds (on a shared, loaded machine wall "
+          "seconds wait for a core; CPU is what the check itself costs)")
+    print(f"{'rows':>6} {'case':<15} {'z3 s':>7} {'cpu s':>6} {'exact q':>7} {'base s':>7} "
+          f"{'ratio':>7}  {'z3 verdicts':<60} {'SPIN':<28} Storm")
     for size in sizes:
-        for case in CASES:
+        for case in cases or CASES:
             text = hard_mission_text(size, seed, case)
             mission = load_mission_text(text, "bench.yaml")
             calls[0] = 0
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             z = check(mission, timeout=cap)
-            seconds = time.perf_counter() - t0
+            seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
             verdicts = " ".join(f"{v.obligation}={v.status.value}" for v in z.verdicts[1:])
             exact_q = calls[0]
             refinement.MAX_ROUNDS = 0
@@ -208,7 +211,7 @@ def hard(sizes: list[int], cap: float, tool_cap: float, seed: int) -> None:
             base_cell = f"{base:.2f}" + ("u" if b.exit_code() == 3 else "")
             spin = _capped("spin", text, tool_cap) if tool_cap > 0 else "-"
             storm = _capped("storm", text, tool_cap) if tool_cap > 0 else "-"
-            print(f"{len(mission.rows):>6} {case:<15} {seconds:>7.2f} {exact_q:>7} "
+            print(f"{len(mission.rows):>6} {case:<15} {seconds:>7.2f} {cpu:>6.2f} {exact_q:>7} "
                   f"{base_cell:>7} {base / seconds:>6.1f}x  "
                   f"{verdicts:<60} {spin:<28} {storm}", flush=True)
         # the whole-check timeout on the old exact path (refinement off): how far past it?
@@ -229,9 +232,11 @@ def main() -> None:
     parser.add_argument("--cap", type=float, default=60.0, help="explicit engine cap, s")
     parser.add_argument("--sizes", type=int, nargs="*", default=[10, 100, 1000, 10000])
     parser.add_argument("--seed", type=int, default=7)
+    parser.add_argument("--cases", nargs="*", default=None,
+                        help="--hard: only these cases (default: all five)")
     args = parser.parse_args()
     if args.hard:
-        hard(args.sizes, args.cap, args.tool_cap, args.seed)
+        hard(args.sizes, args.cap, args.tool_cap, args.seed, args.cases)
         return
     print("z3 s: proofs.check with the z3 engine, certificates re-checked by a fresh z3 solver;"
           " (search s: the same without the re-check)")
