@@ -32,8 +32,10 @@ __all__ = [
 def contract_signature(row: Row, outcome: Outcome) -> tuple[str, ...]:
     """What a row's ``outcome`` does, whatever its id and successors: guard (kind, ``pre``,
     ``ok_if``, ``fail_if``, give-up), contract (``post`` or ``on_fail``). Rows with the same
-    signature allow the same values and leave the same successor values."""
-    texts = tuple("" if c is None else repr(c.expr)
+    signature allow the same values and leave the same successor values. Contracts are
+    compared by their source text (one mission's parser makes the same expression of the same
+    text; ``repr`` of the expression tree cost seconds on 10,000 rows)."""
+    texts = tuple("" if c is None else c.text
                   for c in (row.pre, row.ok_if, row.fail_if, row.post, row.on_fail))
     return (outcome.value, row.kind.value, str(row.can_give_up)) + texts
 
