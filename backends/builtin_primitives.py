@@ -22,7 +22,8 @@ name               what it runs
 ``let_go``         the same motion opening the hand at the bottom of the lowering whether or
                    not a surface bears the book: the put-down a safe give-up routes to
 ``pick_up``        PICK_UP(param): square up to the book the world has on the desk, take it as
-                   PICK_OUT does (reach, grasp, carry posture)
+                   PICK_OUT does (reach, grasp, carry posture), once the hand camera has
+                   matched its spine to the catalogue's
 ``place``          PLACE(param): square up to the book's slot on its shelf (the world file's
                    row: the map), push the held book in, let go once the board bears it
 ``dock``           DOCK(param): onto the world's dock ``param`` (lower-cased), on odometry fixed
@@ -50,6 +51,7 @@ from primitives.manipulation.pick_out import PickOut, estimate_ahead
 from primitives.manipulation.pick_up import PickUp
 from primitives.manipulation.place import PlaceInGap
 from primitives.manipulation.release import Release
+from primitives.manipulation.spine_check import SpineCheck
 from primitives.navigation.dock import Dock, DockTarget
 from primitives.navigation.map_geometry import MapGeometry
 from primitives.navigation.move_params import footprint_radius
@@ -182,13 +184,16 @@ class Kit:
 
     def pick_up_for(self, call: Call) -> PickUp:
         """PICK_UP of the call's book where the world file has it on the desk (none there:
-        PICK_UP fails, saying so)."""
+        PICK_UP fails, saying so), checked on the hand camera against the book's catalogue
+        spine before the grasp."""
         book = self.book_for(call)
         p = self._pick_ups.get(book)
         if p is None:
             on_desk = [q for q in desk_book_placements(self._world) if q.book.id == book]
-            p = self._pick_ups[book] = PickUp(self.robot,
-                                              _spine(on_desk[0], self._world) if on_desk else None)
+            entry = self.entry_for(call)
+            p = self._pick_ups[book] = PickUp(
+                self.robot, _spine(on_desk[0], self._world) if on_desk else None,
+                check=SpineCheck(entry.image, (entry.thickness, entry.height)))
         return p
 
     def place_for(self, call: Call) -> PlaceInGap:

@@ -16,15 +16,25 @@ Where the book is comes from the map: a :class:`~primitives.manipulation.base_sq
 odometry. A book that *lies* on the desk is not taken (the hand pinches across a book's
 thickness, which lying is vertical): PICK_UP fails at once and says so.
 
+Which book stands there is checked, not believed: given a
+:class:`~primitives.manipulation.spine_check.SpineCheck` (the catalogue spine of the book
+asked for), PICK_UP first squares up ``back_off_m`` farther out, brings the hand camera to
+APPROACH's viewing distance in front of the spine, matches one frame against the template, and
+only then folds the arm back, drives in to the grasp's pose and takes the book. Another book
+there (the map out of date), or the right one too far across to be the one the hand would
+take, is a Fail before anything is touched.
+
 Success: the book is held in the carry posture, the base where the squaring left it. Fail: no
-book known, a lying book, the base not squared up, the grasp not made or lost, a keyframe out of
-reach; before handing back the motion is played backwards (a held book goes back onto the desk
-where it stood), then the base is driven back to where PICK_UP started. Only the Robot
-interface is used.
+book known, a lying book, the base not squared up, the spine not the one asked for, the grasp
+not made or lost, a keyframe out of reach; before handing back the motion is played backwards
+(a held book goes back onto the desk where it stood), the arm is brought back to where it
+started, then the base is driven back to where PICK_UP started. Only the Robot interface is
+used.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 from primitives.base import Call, Status
@@ -38,6 +48,9 @@ from primitives.manipulation.base_square import (
 from primitives.manipulation.motion_player import BookEstimate
 from primitives.manipulation.motions import PICK_OUT_MOTION, Frame, Hand, Keyframe
 from primitives.manipulation.pick_out import PickOut
+from primitives.manipulation.spine_check import SpineCheck, SpineSeen, look_at_spine, view_joints
+from primitives.perception.arm_sweep import ArmMove
+from primitives.perception.search import return_arm
 from primitives.robot import Robot
 from primitives.world_map import Pose2D
 
@@ -46,6 +59,7 @@ __all__ = ["PICK_UP_MOTION", "PickUp"]
 #: Tool point to spine at pre-grasp (m): where APPROACH leaves the hand for PICK_OUT.
 STANDOFF = 0.077
 SQUARE_S = 10.0  # at most this long to square up (and to drive back on a restore)
+ARM_TOLERANCE = math.radians(0.3)  # the look's arm moves end this close to their goal
 
 #: PICK_UP(TARGET): reach to the pre-grasp pose, then PICK_OUT's grasp and carry.
 PICK_UP_MOTION: tuple[Keyframe, ...] = (
@@ -59,13 +73,26 @@ class PickUp(PickOut):
     Args:
         robot: the robot (interface only).
         book: where the map says the book stands on the desk (None: nothing to pick up).
+        check: what the book asked for looks like; None takes whatever stands there unseen.
         motion, dt, max_seconds: as for :class:`PickOut`.
+
+    After a look :attr:`seen` is its verdict.
     """
 
     def __init__(self, robot: Robot, book: SpineInWorld | None, *,
+                 check: SpineCheck | None = None,
                  motion: Sequence[Keyframe] = PICK_UP_MOTION, dt: float = 0.02,
                  max_seconds: float = 60.0) -> None:
         self.desk_book = book
+        self.check = check
+        self._matcher = check.make_matcher() if check is not None else None
+        self.seen: SpineSeen | None = None
+        self._phase = "square"
+        self._arm_move: ArmMove | None = None
+        self._arm0: tuple[float, ...] = ()
+        self._wait = 0
+        self._square_t0 = 0.0
+        self._look_goal: Pose2D | None = None
         super().__init__(robot, self._estimate, motion=motion, dt=dt, max_seconds=max_seconds)
         self._call: Call | None = None
         self._origin: Pose2D | None = None
@@ -86,8 +113,20 @@ class PickUp(PickOut):
         self.held = None
         self.keyframes_done = []
         self._message = ""
+        self.seen = None
+        self._phase = "square"
+        self._arm_move = None
+        self._arm0 = tuple(r.arm_state().positions)
+        self._wait = 0
+        self._square_t0 = r.time
         b = self.desk_book
         self._square_goal = square_goal(b, self._origin) if b is not None else None
+        self._look_goal = None
+        if self._square_goal is not None and b is not None and self.check is not None:
+            g, back = self._square_goal, self.check.back_off_m
+            self._look_goal = Pose2D(g.x + math.cos(b.normal_yaw) * back,
+                                     g.y + math.sin(b.normal_yaw) * back, g.yaw)
+            self._phase = "square_look"
 
     def step(self) -> Status:
         b = self.desk_book
@@ -97,24 +136,82 @@ class PickUp(PickOut):
         if not b.standing:
             self._message = "the book lies on the desk: PICK_UP takes only a standing book"
             return Status.FAIL
-        if self._player is None:  # squaring up, then PICK_OUT's start from there
-            goal = self._square_goal
-            assert goal is not None and self._call is not None
-            if self.robot.time - self._t_start > SQUARE_S:
+        if self._phase in ("square_look", "square"):  # the look's pose, then the grasp's
+            goal = self._look_goal if self._phase == "square_look" else self._square_goal
+            assert goal is not None
+            if self.robot.time - self._square_t0 > SQUARE_S:
                 self.robot.set_base_twist(0.0, 0.0, 0.0)
                 self._message = "could not square the base up to the book"
                 return Status.FAIL
             if square_tick(self.robot, goal, self.dt):
-                super().start(self._call)
+                return self._to_look() if self._phase == "square_look" else self._grasp()
             return Status.RUNNING
+        if self._phase in ("view", "back"):
+            assert self._arm_move is not None
+            if not self._arm_move.tick(self.dt):
+                return Status.RUNNING
+            if self._phase == "back":  # then in to the grasp's pose
+                self._phase, self._square_t0 = "square", self.robot.time
+                return Status.RUNNING
+            self._phase, self._wait = "look", 0
+            return Status.RUNNING
+        if self._phase == "look":
+            return self._look()
         return super().step()
 
-    def restore(self) -> None:
-        """PICK_OUT's restore (the motion backwards), then the base back off the squaring."""
+    def _to_look(self) -> Status:
+        b = self.desk_book
+        assert b is not None and self.check is not None
+        goal = view_joints(self.robot, spine_in_base(self.robot, b), self.check.view_distance_m)
+        if goal is None:
+            self._message = "the pose to look at the spine from is out of the arm's reach"
+            return Status.FAIL
+        self._arm_move = ArmMove(self.robot, goal, tol=ARM_TOLERANCE)
+        self._phase = "view"
+        return Status.RUNNING
+
+    def _look(self) -> Status:
+        b, check, matcher = self.desk_book, self.check, self._matcher
+        assert b is not None and check is not None and matcher is not None
+        seen = look_at_spine(self.robot, spine_in_base(self.robot, b), matcher, check)
+        if seen is None:
+            self._wait += 1
+            if self._wait > check.frame_wait_ticks:
+                self._message = "the hand camera delivers no frames"
+                return Status.FAIL
+            self.robot.step(self.dt)
+            return Status.RUNNING
+        self.seen = seen
+        if not seen.matched:
+            self._message = seen.message
+            return Status.FAIL
+        self._arm_move = ArmMove(self.robot, self._arm0, tol=ARM_TOLERANCE)
+        self._phase = "back"
+        return Status.RUNNING
+
+    def _grasp(self) -> Status:
+        assert self._call is not None
+        self._phase = "grasp"
+        super().start(self._call)
+        return Status.RUNNING
+
+    def feedback(self) -> str:
+        if self._phase in ("view", "look", "back"):
+            return self._message or f"PICK_UP: looking at the spine ({self._phase})"
+        return super().feedback()
+
+    def restore(self) -> Status | None:
+        """PICK_OUT's restore (the motion backwards), the arm back from a look, then the base
+        back off the squaring. PICK_OUT's Give up (the base could not be brought back) is
+        handed on."""
+        verdict: Status | None = None
         if self._player is not None:
-            super().restore()
+            verdict = super().restore()
+        elif self._phase in ("view", "look", "back"):
+            return_arm(self.robot, self._arm0, self.dt, ARM_TOLERANCE)
         if self._origin is not None:
             drive_square(self.robot, self._origin, self.dt, SQUARE_S)
+        return verdict
 
     def elapsed(self) -> float:
         return float(self.robot.time - self._t_start)

@@ -2,7 +2,11 @@
 base that stopped off the desk's stand pose (squared up on odometry first); where the map has
 the book 3 cm off, the grasp is missed and the Fail is restored — book on the desk, arm and
 base back where they started, measured; a planted PICK_UP whose restore forgets the base is
-caught by the same measurement; a lying book is refused at once.
+caught by the same measurement; a lying book is refused at once. Which book stands there is
+checked on the hand camera (real rendered frames, the appearance gap on: the catalogue
+template a photo): the right book is matched and taken; a look-alike swapped in at the start
+(the campaign's ``TargetFault``) is a Fail before anything is touched, restored — and the
+control, the same PICK_UP without the look, takes the wrong book and says Success.
 
 The world is ``spec/missions/worlds/office_return.yaml``: the office with b09 on the desk.
 """
@@ -20,10 +24,13 @@ from primitives.base import Call, PrimitiveResult
 from primitives.manipulation.base_square import SpineInWorld
 from primitives.manipulation.pick_out import PickOut
 from primitives.manipulation.pick_up import PickUp
+from primitives.manipulation.spine_check import SpineCheck
 from primitives.world_map import Pose2D
+from sim.appearance import AppearanceGap
 from sim.arm_pose import place_base
-from sim.faults import FaultPlan
+from sim.faults import FaultPlan, TargetFault
 from sim.ground_truth import ground_truth
+from sim.known_map import catalogue_entry
 from sim.mujoco_robot import MujocoRobot
 from sim.world import World, desk_book_placements, desk_stand
 from sim.world_loader import load_world
@@ -50,8 +57,9 @@ def _desk_book(world: World, lateral: float = 0.0) -> SpineInWorld:
     return SpineInWorld(spine, p.yaw, b.thickness, b.height)
 
 
-def _robot(world: World, off: float, turned: float) -> MujocoRobot:
-    r = MujocoRobot(world, seed=3, faults=FaultPlan.ideal())
+def _robot(world: World, off: float, turned: float,
+           faults: FaultPlan | None = None) -> MujocoRobot:
+    r = MujocoRobot(world, seed=3, faults=FaultPlan.ideal() if faults is None else faults)
     st = desk_stand(world.desk)
     place_base(r, Pose2D(st.x + off, st.y, st.yaw + turned))
     r.step(0.5)
@@ -120,3 +128,59 @@ def test_a_lying_book_is_refused_at_once(office_return: World) -> None:
     result = pick.run(Call(1, "PICK_UP", "TARGET"))
     assert result.outcome.value == "fail" and "lies" in result.message
     assert ground_truth(r)["on_desk"] is True
+
+
+def _spine_check(world: World) -> SpineCheck:
+    """The target's catalogue spine as the binding hands it over: a photo (appearance gap)."""
+    e = catalogue_entry(world, world.target, AppearanceGap(), 3)
+    return SpineCheck(e.image, (e.thickness, e.height))
+
+
+LOOK_ALIKE = "a05"  # "Robot Visions": the target's size, colours and pattern, one letter more
+UNTOUCHED = 0.002  # m: a book the hand never touched stands this close to where it stood
+TAKEN = 0.10  # m: a book carried off in the carry posture is at least this far from there
+
+
+def _swapped(world: World, check: SpineCheck | None
+             ) -> tuple[MujocoRobot, PrimitiveResult, float, float]:
+    """PICK_UP with the look-alike swapped onto the desk: the result, how far (m) the
+    look-alike ended from where it stood on the desk, and the base from where it started
+    (ground truth, for the test)."""
+    r = _robot(world, 0.02, math.radians(1.0),
+               FaultPlan(target=TargetFault("moved", 0.0, LOOK_ALIKE)))
+    r.step(0.1)  # the swap happens on the first step
+    body = r.book_body(LOOK_ALIKE)
+    stood, base0 = np.array(r.data.xpos[body]), r.true_pose()
+    result = PickUp(r, _desk_book(world), check=check).run(Call(1, "PICK_UP", "TARGET"))
+    pose = r.true_pose()
+    return (r, result, float(np.linalg.norm(np.array(r.data.xpos[body]) - stood)),
+            math.hypot(pose.x - base0.x, pose.y - base0.y))
+
+
+def test_the_target_is_matched_on_the_hand_camera_and_taken(office_return: World) -> None:
+    r = _robot(office_return, 0.02, math.radians(1.0), FaultPlan())
+    pick = PickUp(r, _desk_book(office_return), check=_spine_check(office_return))
+    result = pick.run(Call(1, "PICK_UP", "TARGET"))
+    assert pick.seen is not None and pick.seen.matched, pick.seen
+    print(f"PICK_UP look: {pick.seen.message}")
+    assert result.outcome.value == "ok", result.message
+    assert ground_truth(r)["holding"] is True
+
+
+def test_a_swapped_book_is_a_fail_before_the_grasp_restored(office_return: World) -> None:
+    r, result, moved, base_off = _swapped(office_return, _spine_check(office_return))
+    print(f"PICK_UP on {LOOK_ALIKE}: {result.outcome.value}, {result.message}; it moved "
+          f"{moved * 1000:.1f} mm, the base is back to {base_off * 1000:.1f} mm")
+    assert result.outcome.value == "fail" and result.restored, result.message
+    assert "not the one" in result.message
+    gt = ground_truth(r)
+    assert gt["holding"] is False and gt["arm_stowed"] is True
+    assert moved < UNTOUCHED, moved  # never touched
+    assert base_off < BASE_BACK, base_off
+
+
+def test_control_without_the_look_the_wrong_book_is_taken_with_success(
+        office_return: World) -> None:
+    r, result, moved, _ = _swapped(office_return, None)
+    assert result.outcome.value == "ok", result.message  # the contract violation the look stops
+    assert ground_truth(r)["holding"] is False and moved > TAKEN, moved
