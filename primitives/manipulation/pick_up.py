@@ -202,11 +202,13 @@ class PickUp(PickOut):
 
     def restore(self) -> Status | None:
         """PICK_OUT's restore (the motion backwards), the arm back from a look, then the base
-        back off the squaring. PICK_OUT's Give up (the base could not be brought back) is
-        handed on."""
+        back off the squaring. PICK_OUT's Give up (the way back failed) stops where the robot
+        stands."""
         verdict: Status | None = None
         if self._player is not None:
             verdict = super().restore()
+            if verdict is Status.GIVEUP:
+                return verdict
         elif self._phase in ("view", "look", "back"):
             return_arm(self.robot, self._arm0, self.dt, ARM_TOLERANCE)
         if self._origin is not None:

@@ -19,7 +19,8 @@ felt (no surface within :data:`~primitives.manipulation.motions.LAND_BAND` below
 should stand), the book was lost on the way, or the hand still touches after withdrawing.
 Before handing back the motion is played backwards, so a book not let go is carried again in
 the carry posture and the base stands where it started (a book already let go is taken again
-on the way back). Only the :class:`~primitives.robot.Robot` interface is used.
+on the way back); when the hand does not hold the book after that, the restore says Give up
+(a Fail promises the book in the hand). Only the :class:`~primitives.robot.Robot` interface is used.
 """
 
 from __future__ import annotations
@@ -104,7 +105,8 @@ RETAKE_MOTION: tuple[Keyframe, ...] = (
 
 
 class Place(ActionPrimitive):
-    """PLACE(TARGET) on ``robot``; see the module docstring.
+    """PLACE(TARGET) on ``robot``; see the module docstring. ``retake_motion``: how a
+    restore takes the book again after letting go (:data:`RETAKE_MOTION`).
 
     Args:
         robot: the robot (interface only).
@@ -113,6 +115,8 @@ class Place(ActionPrimitive):
         monitor: the grasp monitor PICK_OUT engaged (a fresh one is engaged if not given).
         motion, dt, max_seconds: the keyframes, control period and time limit.
     """
+
+    retake_motion: tuple[Keyframe, ...] = RETAKE_MOTION
 
     def __init__(self, robot: Robot, gap: GapSource, *, monitor: GraspMonitor | None = None,
                  motion: Sequence[Keyframe] = PLACE_MOTION, dt: float = 0.02,
@@ -198,15 +202,19 @@ class Place(ActionPrimitive):
                 return Status.FAIL
         return Status.RUNNING
 
-    def restore(self) -> None:
+    def restore(self) -> Status | None:
         """The motion backwards. If the hand had already let go on the board, it goes back
         only as far as the grip, and takes the book again *as PICK_OUT does*
         (:data:`RETAKE_MOTION`: a fresh guarded close and squeeze, lift, pull, swing into the
         carry posture): closing the fingers back to their old targets on a book that settled
-        a few millimetres away does not hold it (issue 13's campaign, run 1)."""
+        a few millimetres away does not hold it (issue 13's campaign, run 1).
+
+        A Fail promises the start state, the book in the hand: when the hand does not feel it
+        after the way back (the retake closed on nothing: book_return's campaign, a Fail
+        forced just after the hand opened, the book left on the board), PLACE says Give up."""
         player = self._player
         if player is None:
-            return
+            return None
         player.abort()
         steps = player.reversal()
         if self.placed:
@@ -217,12 +225,17 @@ class Place(ActionPrimitive):
         self._play(player, steps)
         if self.placed:
             again = MotionPlayer(self.robot, book=self.gap, dt=self.dt)
-            self._play(again, RETAKE_MOTION)
+            self._play(again, self.retake_motion)
         self.robot.set_arm_targets(self._start_arm)
         self.robot.step(SETTLE_S)
-        if self.placed:
-            self.grasp_monitor.engage()
+        gm = self.grasp_monitor
+        report = gm.engage() if self.placed else (gm.check() if gm.engaged else None)
         self.placed = False
+        if report is not None and not report.held:
+            self._message = (f"{self._message}; after the way back the hand does not hold the "
+                             f"book ({report.reason}): giving up where the robot stands")
+            return Status.GIVEUP
+        return None
 
     def _play(self, player: MotionPlayer, steps: Sequence[Step]) -> None:
         player.load(steps)
@@ -302,11 +315,15 @@ class PlaceInGap(Place):
             return Status.RUNNING
         return super().step()
 
-    def restore(self) -> None:
-        if self._player is not None:
-            super().restore()
+    def restore(self) -> Status | None:
+        """:class:`Place`'s restore, then the base back off the squaring (a Give up of the
+        way back stops where the robot stands)."""
+        verdict = super().restore() if self._player is not None else None
+        if verdict is Status.GIVEUP:
+            return verdict
         if self._origin is not None:
             drive_square(self.robot, self._origin, self.dt, SQUARE_S)
+        return None
 
     def elapsed(self) -> float:
         return float(self.robot.time - self._t_start)

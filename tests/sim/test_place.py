@@ -1,7 +1,9 @@
 """PLACE (issue 13): a held book goes back into its gap on the shelf board, let go only once the
 board bears it (felt on the wrist force-torque sensor); a board that is not where the gap says is
 a Fail with the book still held, the arm and base back; a planted PLACE that opens before the
-board bears the book is caught.
+board bears the book is caught; a Fail after letting go takes the book again, and a retake
+that misses it is a Give up, never a Fail claimed restored (planted: a retake closing on
+nothing).
 
 Ground truth (from the simulator, never seen by the primitive): the book's lowest corner above
 where it stood before it was picked, at the moment the fingers are told to open; its final pose
@@ -20,6 +22,7 @@ import pytest
 from primitives.base import Call, Status
 from primitives.manipulation.grasp_monitor import GraspMonitor
 from primitives.manipulation.motion_player import BookEstimate
+from primitives.manipulation.motions import Hand, Keyframe
 from primitives.manipulation.pick_out import PickOut
 from primitives.manipulation.place import ENTRY_LIFT, PLACE_MOTION, Place
 from primitives.world_map import Pose2D
@@ -185,3 +188,21 @@ def test_a_fail_after_letting_go_is_restored_with_the_book_taken_again(office: W
     print(f"PLACE Fail after letting go: book taken again; arm {math.degrees(arm_off):.2f} deg, "
           f"base {base_off * 1000:.1f} mm from the start")
     assert arm_off < ARM_BACK and base_off < BASE_BACK
+
+
+class RetakeMisses(FailsAfterLettingGo):
+    """The planted bug: the restore's retake closes on nothing (the fingers only go back to
+    their straight pre-shape) — what book_return's campaign met when a Fail came just after
+    the hand opened and the book had settled away from the fingers."""
+
+    retake_motion = (Keyframe("retake", 1.0, hand=Hand.PRESHAPE),)
+
+
+def test_a_retake_that_misses_the_book_is_a_give_up_never_a_restored_fail(
+        office: World) -> None:
+    r, pick, scene, _ = _picked(office)
+    place = RetakeMisses(r, scene.book, monitor=pick.grasp_monitor)
+    result = place.run(Call(5, "PLACE", "TARGET"))
+    print(f"PLACE, retake missed: {result.outcome.value}: {result.message}")
+    assert ground_truth(r)["holding"] is False  # the truth: the book is not in the hand ...
+    assert result.outcome.value == "giveup", result.message  # ... and PLACE says so
