@@ -17,6 +17,7 @@ Example::
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -92,55 +93,101 @@ def hand_frame(approach_yaw: float, pitch: float = 0.0, roll: float = 0.0) -> Ve
     return out
 
 
+def _skew(axis: Vec) -> Vec:
+    return np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+
+
 def _axis_rotation(axis: Vec, angle: float) -> Vec:
-    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    k = _skew(axis)
     out: Vec = np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
     return out
+
+
+@dataclass(frozen=True, slots=True)
+class _Joint:
+    """What :func:`_chain` needs of a joint, computed once per description."""
+
+    slide: bool
+    origin: Vec
+    axis: Vec   # unit
+    k: Vec      # its skew matrix and that squared (Rodrigues' formula)
+    kk: Vec
+
+
+@functools.lru_cache(maxsize=16)
+def _joints(desc: RobotDescription) -> tuple[tuple[_Joint, ...], Vec]:
+    """The description's joints, prepared for :func:`_chain`, and the tool offset: the same
+    arrays :func:`_chain` would build at every call (the IK calls it thousands of times)."""
+    out = []
+    for joint in desc.arm:
+        a = np.asarray(joint.axis, dtype=float)
+        a = a / np.linalg.norm(a)
+        k = _skew(a)
+        out.append(_Joint(joint.kind == "slide", np.asarray(joint.origin, dtype=float), a, k,
+                          k @ k))
+    return tuple(out), np.asarray(desc.tool_offset, dtype=float)
+
+
+def _cross(a: Vec, b: Vec) -> tuple[float, float, float]:
+    """``np.cross`` of two 3-vectors, the same arithmetic without its dispatch overhead."""
+    a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
+    b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
+    return (a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
 
 
 def _chain(desc: RobotDescription, q: Sequence[float]) -> tuple[list[Vec], list[Vec], Vec, Vec]:
     """Per joint: its axis and its origin in the base frame; then the last link's pose."""
     if len(q) != len(desc.arm):
         raise ValueError(f"expected {len(desc.arm)} joint values, got {len(q)}")
+    joints, _ = _joints(desc)
     pos, rot = np.zeros(3), np.eye(3)
     axes: list[Vec] = []
     origins: list[Vec] = []
-    for joint, value in zip(desc.arm, q):
-        pos = pos + rot @ np.asarray(joint.origin, dtype=float)
-        a = np.asarray(joint.axis, dtype=float)
-        a = a / np.linalg.norm(a)
+    for joint, value in zip(joints, q):
+        pos = pos + rot @ joint.origin
+        a = joint.axis
         axes.append(rot @ a)
         origins.append(pos.copy())
-        if joint.kind == "slide":
+        if joint.slide:
             pos = pos + rot @ (a * float(value))
         else:
-            rot = rot @ _axis_rotation(a, float(value))
+            v = float(value)
+            rot = rot @ (np.eye(3) + math.sin(v) * joint.k + (1.0 - math.cos(v)) * joint.kk)
     return axes, origins, pos, rot
 
 
 def tool_pose(desc: RobotDescription, q: Sequence[float]) -> HandPose:
     """The tool point and hand rotation for joint values ``q``."""
     _, _, pos, rot = _chain(desc, q)
-    return HandPose.of(pos + rot @ np.asarray(desc.tool_offset, dtype=float), rot)
+    return HandPose.of(pos + rot @ _joints(desc)[1], rot)
 
 
-def jacobian(desc: RobotDescription, q: Sequence[float]) -> Vec:
-    """The 6×n geometric Jacobian of the tool point (rows: linear velocity, angular velocity)."""
-    axes, origins, pos, rot = _chain(desc, q)
-    tool = pos + rot @ np.asarray(desc.tool_offset, dtype=float)
+def _jacobian_of(desc: RobotDescription,
+                 chain: tuple[list[Vec], list[Vec], Vec, Vec]) -> Vec:
+    axes, origins, pos, rot = chain
+    tool = pos + rot @ _joints(desc)[1]
     jac = np.zeros((6, len(desc.arm)))
     for i, joint in enumerate(desc.arm):
         if joint.kind == "slide":
             jac[:3, i] = axes[i]
         else:
-            jac[:3, i] = np.cross(axes[i], tool - origins[i])
+            jac[:3, i] = _cross(axes[i], tool - origins[i])
             jac[3:, i] = axes[i]
     return jac
 
 
+def jacobian(desc: RobotDescription, q: Sequence[float]) -> Vec:
+    """The 6×n geometric Jacobian of the tool point (rows: linear velocity, angular velocity)."""
+    return _jacobian_of(desc, _chain(desc, q))
+
+
 def rotation_error(current: Vec, goal: Vec) -> Vec:
     """A small-angle rotation vector taking ``current`` to ``goal`` (base frame)."""
-    out: Vec = 0.5 * sum((np.cross(current[:, i], goal[:, i]) for i in range(3)), np.zeros(3))
+    x = y = z = 0.0
+    for i in range(3):
+        cx, cy, cz = _cross(current[:, i], goal[:, i])
+        x, y, z = x + cx, y + cy, z + cz
+    out: Vec = 0.5 * np.array([x, y, z])
     return out
 
 
@@ -183,9 +230,9 @@ def solve_ik(desc: RobotDescription, goal: HandPose, seed: Sequence[float], *,
     ep = er = math.inf
     for phase_posture in ((True, False) if pref is not None else (False,)):
         for _ in range(max_iterations):
-            pose = tool_pose(desc, q.tolist())
-            e_p = goal_p - pose.p
-            e_r = rotation_error(pose.r, goal_r)
+            chain = _chain(desc, q.tolist())
+            e_p = goal_p - (chain[2] + chain[3] @ _joints(desc)[1])
+            e_r = rotation_error(chain[3], goal_r)
             ep, er = float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r))
             pull = (posture_gain * pw * (pref - q)) if (phase_posture and pref is not None) \
                 else None
@@ -193,7 +240,7 @@ def solve_ik(desc: RobotDescription, goal: HandPose, seed: Sequence[float], *,
                     pull is None or not settle_posture or float(np.max(np.abs(pull))) < 1e-4):
                 break
             total += 1
-            jac = jacobian(desc, q.tolist()) * w[:, None]
+            jac = _jacobian_of(desc, chain) * w[:, None]
             err = np.concatenate([e_p, e_r]) * w
             pinv = jac.T @ np.linalg.inv(jac @ jac.T + damping * np.eye(6))
             dq = pinv @ err
