@@ -21,8 +21,10 @@ Which book stands there is checked, not believed: given a
 asked for), PICK_UP first squares up ``back_off_m`` farther out, brings the hand camera to
 APPROACH's viewing distance in front of the spine, matches one frame against the template, and
 only then folds the arm back, drives in to the grasp's pose and takes the book. Another book
-there (the map out of date), or the right one too far across to be the one the hand would
-take, is a Fail before anything is touched.
+there (the map out of date), or the right one farther across than the map could be wrong by,
+is a Fail before anything is touched. The grasp's pose is squared up to where the spine was
+*seen*: on odometry alone the base stood up to 3 cm across the spine in campaigns (wheel slip
+since the last landmark), and a grasp 3 cm across misses.
 
 Success: the book is held in the carry posture, the base where the squaring left it. Fail: no
 book known, a lying book, the base not squared up, the spine not the one asked for, the grasp
@@ -36,6 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 from primitives.base import Call, Status
 from primitives.manipulation.base_square import (
@@ -93,6 +96,7 @@ class PickUp(PickOut):
         self._wait = 0
         self._square_t0 = 0.0
         self._look_goal: Pose2D | None = None
+        self._seen_book: SpineInWorld | None = None
         super().__init__(robot, self._estimate, motion=motion, dt=dt, max_seconds=max_seconds)
         self._call: Call | None = None
         self._origin: Pose2D | None = None
@@ -100,9 +104,14 @@ class PickUp(PickOut):
         self._square_goal: Pose2D | None = None
 
     def _estimate(self) -> BookEstimate | None:
-        if self.desk_book is None or not self.desk_book.standing:
+        b = self._book()
+        if b is None or not b.standing:
             return None
-        return spine_in_base(self.robot, self.desk_book)
+        return spine_in_base(self.robot, b)
+
+    def _book(self) -> SpineInWorld | None:
+        """The book to take: where the look saw it, else where the map has it."""
+        return self._seen_book if self._seen_book is not None else self.desk_book
 
     def start(self, call: Call) -> None:
         r = self.robot
@@ -122,6 +131,7 @@ class PickUp(PickOut):
         b = self.desk_book
         self._square_goal = square_goal(b, self._origin) if b is not None else None
         self._look_goal = None
+        self._seen_book = None
         if self._square_goal is not None and b is not None and self.check is not None:
             g, back = self._square_goal, self.check.back_off_m
             self._look_goal = Pose2D(g.x + math.cos(b.normal_yaw) * back,
@@ -185,6 +195,9 @@ class PickUp(PickOut):
         if not seen.matched:
             self._message = seen.message
             return Status.FAIL
+        self._seen_book = _moved_across(b, self.robot.odometry(), seen.lateral_m or 0.0)
+        assert self._origin is not None
+        self._square_goal = square_goal(self._seen_book, self._origin)
         self._arm_move = ArmMove(self.robot, self._arm0, tol=ARM_TOLERANCE)
         self._phase = "back"
         return Status.RUNNING
@@ -217,3 +230,14 @@ class PickUp(PickOut):
 
     def elapsed(self) -> float:
         return float(self.robot.time - self._t_start)
+
+
+def _moved_across(book: SpineInWorld, odo: Pose2D, lateral: float) -> SpineInWorld:
+    """``book`` moved ``lateral`` m across its normal, as the look measured it from ``odo``
+    (the base frame's ``along``, :class:`~primitives.perception.shelf_frame.ShelfFace`): the
+    base squares up to where the spine was seen, not to where the map or odometry put it."""
+    n_b = book.normal_yaw - odo.yaw
+    ax, ay = math.sin(n_b), -math.cos(n_b)  # along, base frame
+    c, s = math.cos(odo.yaw), math.sin(odo.yaw)
+    dx, dy = lateral * (c * ax - s * ay), lateral * (s * ax + c * ay)
+    return replace(book, spine=(book.spine[0] + dx, book.spine[1] + dy, book.spine[2]))

@@ -7,8 +7,9 @@ APPROACH's viewing distance, so the matcher sees the spine at the size it was tu
 one rendered frame is rectified square to the spine (:func:`~primitives.perception.shelf_frame.rectify`)
 and matched against the catalogue template (:class:`~primitives.vision.detection.Matcher`, the
 hand camera's thresholds: SEARCH's and APPROACH's). The book passes when the spine is FOUND and
-its centre is within ``lateral_tolerance_m`` of where the grasp will be made (a matching book
-beside the one in front of the hand is not the one the hand would take).
+its centre is within ``lateral_tolerance_m`` of where the map has it (odometry and the map are
+off by a few centimetres; a matching spine farther across is another book than the one meant).
+The offset measured is handed back, so the grasp can be made where the spine was seen.
 
 Only the :class:`~primitives.robot.Robot` interface is used; the frame is what the camera
 delivers (a dropped frame is waited for, up to ``frame_wait_ticks``).
@@ -48,7 +49,7 @@ class SpineCheck:
     spine_size_m: tuple[float, float]
     view_distance_m: float = 0.30
     back_off_m: float = 0.10
-    lateral_tolerance_m: float = 0.025
+    lateral_tolerance_m: float = 0.05
     frame_wait_ticks: int = 10
     matcher: MatcherConfig = HAND_CAMERA_CONFIG
 

@@ -184,3 +184,16 @@ def test_control_without_the_look_the_wrong_book_is_taken_with_success(
     r, result, moved, _ = _swapped(office_return, None)
     assert result.outcome.value == "ok", result.message  # the contract violation the look stops
     assert ground_truth(r)["holding"] is False and moved > TAKEN, moved
+
+
+def test_the_look_squares_up_to_where_the_spine_was_seen(office_return: World) -> None:
+    """The map (or odometry) 3 cm across: unseen, the grasp misses (the test above); with the
+    look, the base squares up to where the spine was seen and the book is taken."""
+    r = _robot(office_return, 0.0, 0.0, FaultPlan())
+    pick = PickUp(r, _desk_book(office_return, lateral=0.03), check=_spine_check(office_return))
+    result = pick.run(Call(1, "PICK_UP", "TARGET"))
+    assert pick.seen is not None and pick.seen.lateral_m is not None, pick.seen
+    print(f"PICK_UP look with the map 3 cm off: {pick.seen.message}")
+    assert abs(abs(pick.seen.lateral_m) - 0.03) < 0.01, pick.seen.lateral_m
+    assert result.outcome.value == "ok", result.message
+    assert ground_truth(r)["holding"] is True
