@@ -52,6 +52,7 @@ class SimCampaignRun:
         return None if self.out is None else Path(self.out) / "runs" / f"run-{index:04d}"
 
     def __call__(self, index: int, seed: int, keep: tuple[int, ...] | None = None) -> WorldRun:
+        from backends.mujoco_mission import RECORD_EVERY
         from backends.mujoco_run import run_in_sim
 
         world, items = draw_run(self.world, seed, self.ranges)
@@ -66,7 +67,7 @@ class SimCampaignRun:
         try:
             run = run_in_sim(self.mission, world, binding=self.binding, seed=seed,
                              faults=faults_of(used), executor=ex,
-                             record_every=0.4 if full is not None else None, out=full,
+                             record_every=RECORD_EVERY if full is not None else None, out=full,
                              trace_out=trace)
         except Exception as exc:  # a crash of the simulation is a failed run, not a campaign
             return WorldRun(index, seed, "error", f"{type(exc).__name__}: {exc}", False, False,

@@ -43,7 +43,15 @@ from sim.robot_model import ARM_JOINTS, HAND_JOINTS
 from sim.run_recording import RecordingRobot
 from sim.world import World
 
-__all__ = ["RestoreTolerance", "SearchLook", "SimMission", "StepMeasure"]
+__all__ = ["PLAYBACK", "RECORD_EVERY", "VIDEO_SIZE", "RestoreTolerance", "SearchLook",
+           "SimMission", "StepMeasure"]
+
+#: The recording: one frame of each view every RECORD_EVERY simulated seconds, played back
+#: PLAYBACK times faster than simulated time, at the base camera's size (its renderer shared).
+#: Every 0.4 s at 400×300 it was a third of a short mission's CPU (issue 13's mission bench).
+RECORD_EVERY = 0.8
+PLAYBACK = 4.0
+VIDEO_SIZE = (320, 240)
 
 Value = bool | int | str
 Progress = Callable[[str], None]
@@ -149,7 +157,8 @@ class SimMission:
     def __init__(self, world: World, bound: BoundMission, *, seed: int = 0,
                  faults: FaultPlan | None = None,
                  forced: tuple[ForcedFailure, ...] = (), pattern: ForcedPattern | None = None,
-                 record_every: float | None = 0.4, video_size: tuple[int, int] = (400, 300),
+                 record_every: float | None = RECORD_EVERY,
+                 video_size: tuple[int, int] = VIDEO_SIZE,
                  keep_views: bool = True, progress: Progress | None = None,
                  restore_tolerance: RestoreTolerance | None = None) -> None:
         self.world = world

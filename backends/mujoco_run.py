@@ -17,7 +17,7 @@ from typing import Any
 
 from backends.binding import Binding
 from backends.bound import BoundMission, bind
-from backends.mujoco_mission import SimMission, StepMeasure
+from backends.mujoco_mission import PLAYBACK, RECORD_EVERY, SimMission, StepMeasure
 from planner.conformance import Conformance, check_conformance
 from planner.executor import Executor, RunResult
 from planner.registry import FunctionBackend, Registry
@@ -63,7 +63,7 @@ def run_in_sim(mission: Mission, world: World, *, binding: BindingArg = None, se
                faults: SimFaults | None = None, pattern: ForcedPattern | None = None,
                executor: Executor | None = None, unverified: bool = False,
                step_limit: int | None = None, out: Path | None = None,
-               check: dict[str, Any] | None = None, record_every: float | None = 0.4,
+               check: dict[str, Any] | None = None, record_every: float | None = RECORD_EVERY,
                progress: Callable[[str], None] | None = None,
                trace_out: Path | None = None) -> SimRun:
     """Execute ``mission`` once in MuJoCo through its binding (``binding``, else the file
@@ -126,7 +126,8 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
         label = rec.primitive + (f"({rec.param})" if rec.param else "")
         marks.append(StepMark(rec.index, rec.row, label, start, start + max(rec.sim_time, 0.0)))
         clock = start + max(rec.sim_time, 0.0)
-    media = write_run_media(sm, out, marks=marks)
+    every = sm.io.every or RECORD_EVERY
+    media = write_run_media(sm, out, marks=marks, fps=PLAYBACK / every)
     summary = {"status": status, "executor_status": result.status.value,
                "conformance": {"ok": conf.ok, "summary": conf.summary()}, "truth": truth,  # the binding's reading of the world at the end
                "sim_seconds": sm.sim_time(), "world": sm.world.name,

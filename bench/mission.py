@@ -28,6 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from backends.binding import load_binding  # noqa: E402
 from backends.bound import bind, find_binding  # noqa: E402
+from backends.mujoco_mission import RECORD_EVERY  # noqa: E402
 from backends.mujoco_run import run_in_sim  # noqa: E402
 from planner.executor import Executor  # noqa: E402
 from sim.mujoco_robot import MujocoRobot  # noqa: E402
@@ -69,7 +70,7 @@ def bench_one(name: str, seed: int, record: bool) -> tuple[str, float]:
         w0, c0 = time.perf_counter(), _cpu()
         run = run_in_sim(mission, world, binding=bound, seed=seed, executor=ex,
                          out=Path(tmp) / "run" if record else None,
-                         record_every=0.4 if record else None)
+                         record_every=RECORD_EVERY if record else None)
         wall, cpu = time.perf_counter() - w0, _cpu() - c0
     sim = run.sim_seconds
     per: dict[str, list[float]] = defaultdict(lambda: [0.0, 0.0, 0.0])

@@ -134,7 +134,7 @@ class MujocoRobot:
         self._cmd = (0.0, 0.0, 0.0)
         self._ground = (0.0, 0.0, 0.0)  # body twist the slipping wheels actually deliver
         self._camera_sizes = {"hand": hand_camera_size, "base": camera_size}
-        self._renderers: dict[str, CameraRenderer] = {}
+        self._renderers: dict[tuple[int, int], CameraRenderer] = {}
         self._events_done: set[int] = set()
         self._book_body = {p.book.id: int(m.body(f"book_{p.book.id}").id)
                            for p in book_placements(self.world)} if books else {}
@@ -182,11 +182,7 @@ class MujocoRobot:
         if fault is not None and fault.dropout > 0.0 and self._rng.camera.random() < fault.dropout:
             return None
         name = f"{camera}_cam"
-        renderer = self._renderers.get(camera)
-        if renderer is None:
-            renderer = CameraRenderer(self.model, *self._camera_sizes[camera])
-            self._renderers[camera] = renderer
-        img = renderer.render(self.data, name)
+        img = self.renderer(*self._camera_sizes[camera]).render(self.data, name)
         img = self._sensor(camera, name, img)
         if self.faults.noise.pixel > 0.0:
             n = self._rng.camera.standard_normal(img.shape, dtype=np.float32)
@@ -285,6 +281,15 @@ class MujocoRobot:
     def wheel_slip(self) -> tuple[float, ...]:
         """The current per-wheel slip ratios (ground truth of the slip fault)."""
         return tuple(float(s) for s in self._slip)
+
+    def renderer(self, width: int, height: int) -> CameraRenderer:
+        """The offscreen renderer for frames of this size, made on first use and shared by the
+        robot's cameras and anything recording it (each is a GL context: ~0.3 CPU-s to make);
+        :meth:`close` closes it."""
+        renderer = self._renderers.get((width, height))
+        if renderer is None:
+            renderer = self._renderers[(width, height)] = CameraRenderer(self.model, width, height)
+        return renderer
 
     def close(self) -> None:
         for renderer in self._renderers.values():

@@ -4,7 +4,8 @@
 member of :class:`primitives.robot.Robot` to the :class:`~sim.mujoco_robot.MujocoRobot`
 unchanged and, after each ``step``, samples the true base pose (``poses``, every 0.1 s: the
 driven path) and, whenever another ``every`` seconds of simulated time have passed, renders
-two views (sensor-quality settings, small frames: a 400×300 frame costs a few ms):
+two views (sensor-quality settings, small frames: a 320×240 frame costs a few ms; at the base
+camera's size the robot's own renderer is shared, no second GL context is made):
 
 - ``follow`` — a free camera that keeps the robot in view wherever it drives (issue 17: the
   fixed camera alone did not see the start area). It looks down at a point that trails the
@@ -31,7 +32,6 @@ import numpy.typing as npt
 
 from primitives.world_map import Pose2D
 from sim.mujoco_robot import MujocoRobot
-from sim.rendering import CameraRenderer
 from sim.robot_proxy import RobotProxy
 
 __all__ = ["FOLLOW_VIEW", "FollowView", "RecordedFrame", "RecordingRobot"]
@@ -74,7 +74,7 @@ class RecordingRobot(RobotProxy):
     (None: no recording). ``frames`` holds :class:`RecordedFrame` in time order."""
 
     def __init__(self, robot: MujocoRobot, every: float | None = 0.4,
-                 size: tuple[int, int] = (400, 300), camera: str = "overview",
+                 size: tuple[int, int] = (320, 240), camera: str = "overview",
                  follow: FollowView = FOLLOW_VIEW) -> None:
         if every is not None and not every > 0:
             raise ValueError(f"recording interval must be positive, got {every}")
@@ -85,7 +85,7 @@ class RecordingRobot(RobotProxy):
         self.frames: list[RecordedFrame] = []
         self.poses: list[Pose2D] = [robot.true_pose()]  # true base pose every POSE_EVERY s
         self._next_pose = robot.time + POSE_EVERY
-        self._renderer = CameraRenderer(robot.model, size[0], size[1]) if every else None
+        self._renderer = robot.renderer(size[0], size[1]) if every else None
         self._cam = mujoco.MjvCamera()
         self._cam.type = mujoco.mjtCamera.mjCAMERA_FREE
         self._cam.distance = follow.distance
@@ -128,6 +128,5 @@ class RecordingRobot(RobotProxy):
             self._next += self.every
 
     def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
+        """Stop recording (the renderer is the robot's: :meth:`MujocoRobot.close` closes it)."""
+        self._renderer = None
