@@ -103,6 +103,12 @@ def _axis_rotation(axis: Vec, angle: float) -> Vec:
     return out
 
 
+_EYE = np.eye(3)
+_EYE.setflags(write=False)
+_ZERO = np.zeros(3)
+_ZERO.setflags(write=False)
+
+
 @dataclass(frozen=True, slots=True)
 class _Joint:
     """What :func:`_chain` needs of a joint, computed once per description."""
@@ -140,7 +146,7 @@ def _chain(desc: RobotDescription, q: Sequence[float]) -> tuple[list[Vec], list[
     if len(q) != len(desc.arm):
         raise ValueError(f"expected {len(desc.arm)} joint values, got {len(q)}")
     joints, _ = _joints(desc)
-    pos, rot = np.zeros(3), np.eye(3)
+    pos, rot = _ZERO, _EYE  # never written to: every update below makes a new array
     axes: list[Vec] = []
     origins: list[Vec] = []
     for joint, value in zip(joints, q):
@@ -152,7 +158,7 @@ def _chain(desc: RobotDescription, q: Sequence[float]) -> tuple[list[Vec], list[
             pos = pos + rot @ (a * float(value))
         else:
             v = float(value)
-            rot = rot @ (np.eye(3) + math.sin(v) * joint.k + (1.0 - math.cos(v)) * joint.kk)
+            rot = rot @ (_EYE + math.sin(v) * joint.k + (1.0 - math.cos(v)) * joint.kk)
     return axes, origins, pos, rot
 
 
