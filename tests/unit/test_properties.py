@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -26,6 +27,7 @@ from spec.patterns import PATTERNS, SCOPES
 from spec.properties import parse_formula
 from tests.unit.property_helpers import (
     BOOK,
+    FAIR_ROW,
     RESPONSE,
     ROOT,
     book,
@@ -224,14 +226,31 @@ def test_certificates_recheck_and_a_tampered_one_does_not() -> None:
     props = [v for v in report.verdicts if v.obligation.startswith("property:")]
     assert props and all(v.status is Status.PROVED for v in props)
     for v in props:
-        assert v.certificate is not None and v.certificate.kind == "ltl-rank"
+        assert v.certificate is not None and v.certificate.kind == "ltl-invariant"
         assert recheck(v.certificate)
-        # planted: deny every move that keeps its rank (M false) -> the self-loops of
-        # rows 1 and 5 break it
+        # planted: the start's invariant claimed false -> initiation fails
         broken = Certificate(v.certificate.kind, tuple(
-            s.replace(" R) true (not", " R) false (not").replace(") true (not", ") false (not")
-            for s in v.certificate.smtlib))
+            re.sub(r"(define-fun \|pinv 0 none (\d+)\| \(.*?\) Bool ).*\)$", r"\1false)", s,
+                   flags=re.M) for s in v.certificate.smtlib))
         assert broken != v.certificate and not recheck(broken)
+
+
+def test_fairness_is_owed_only_where_success_is_possible() -> None:
+    """Regression: the Streett refinement removed *every* state of an unfair row. Row 1 can
+    succeed only when x holds; the loop 1 (x false) -fail-> 3 -ok (x false)-> 1 never owes
+    row 1 a Success, so it is a fair run that never ends: REFUTED (it was PROVED). Control:
+    with row 3's ok keeping x true, every loop enters row 1 where it can succeed: PROVED."""
+    m = load_mission_text(FAIR_ROW.replace("POST", "not x"), "fair_row.yaml")
+    (v,) = check_properties(m, engine="explicit")
+    assert v.status is Status.REFUTED and "fair runs" in v.message, v.message
+    (trace,) = v.traces
+    assert trace.loop_start is not None and replay(m, trace) is None
+    assert not holds_on_trace(m, m.properties[0].formula, trace)
+    loop = trace.steps[trace.loop_start:]
+    assert all(s.row != 1 or dict(s.values)["x"] is False for s in loop)
+    control = load_mission_text(FAIR_ROW.replace("POST", "x"), "fair_row.yaml")
+    (c,) = check_properties(control, engine="explicit")
+    assert c.status is Status.PROVED, c.message
 
 
 def test_fair_runs_on_request() -> None:
