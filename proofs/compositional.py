@@ -65,6 +65,7 @@ class ValueChecker:
         self.sem: Semantics = safety.sem
         self.sets = {r.id: vg.values_at(r.id) for r in self.mission.rows}
         self.certs = ValueCertificates(self.mission, safety.graph, self.sets)
+        self._stuck: dict[tuple[object, ...], str] = {}
 
     # ------------------------------------------------------------ traces
 
@@ -202,10 +203,20 @@ class ValueChecker:
         return res
 
     def stuck_text(self, row: Row) -> str:
-        """Mirror of the value graph's 'maybe stuck' (and of ``Semantics.stuck``)."""
-        t = self.certs.text
+        """Mirror of the value graph's 'maybe stuck' (and of ``Semantics.stuck``); rows alike
+        (same contracts, same missing successors) share one text."""
         if row.terminal:
             return "false"
+        key = (self.safety.enc.signature(row, Outcome.OK),
+               self.safety.enc.signature(row, Outcome.FAIL),
+               row.ok is None, missing_successor(row, Outcome.FAIL))
+        got = self._stuck.get(key)
+        if got is None:
+            got = self._stuck[key] = self._stuck_text(row)
+        return got
+
+    def _stuck_text(self, row: Row) -> str:
+        t = self.certs.text
         parts = [neg(t.holds(row.pre.expr if row.pre else None))]
         if not row.can_give_up:
             enc = self.safety.enc
@@ -275,12 +286,16 @@ class ValueChecker:
             tuple[list[int], list[Edge]]]) -> tuple[list[CycleResult], tuple[str, ...]]:
         """Per suffix SCC: ranked (no cycle), or lassos; the exact z3 tier for the rest."""
         results: list[CycleResult] = []
-        scripts: list[str] = []
+        # Ranked components are certified together (shared scripts, each condition once)
+        # instead of a script per SCC (a 1,000-row table has ~170; each edge's condition
+        # names only its own SCC's ranks, so merging changes no condition).
+        ranked_edges: list[Edge] = []
+        ranks: dict[int, dict[tuple[Value, ...], int]] = {}
         for rows, edges in components:
             comp = self.component(rows, edges)
             if comp.ranks is not None:
-                scripts += self.certs.ranking(
-                    f"no cycle in rows {rows}: rank decreases", edges, comp.ranks)
+                ranked_edges += edges
+                ranks.update(comp.ranks)
                 results.append(CycleResult(False, tuple(rows), tier=0))
                 continue
             found: list[CycleResult] = []
@@ -297,5 +312,7 @@ class ValueChecker:
                 res = checker.decide(rows, edges, tiers=(3,))
                 found.append(res)
             results += found
-        return results, tuple(scripts)
+        scripts = self.certs.ranking("suffix SCCs without a value cycle: rank decreases",
+                                     ranked_edges, ranks) if ranks else ()
+        return results, scripts
 
