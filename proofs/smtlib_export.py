@@ -26,29 +26,45 @@ __all__ = ["obligation_scripts"]
 
 
 def _script(title: str, preds: Sequence[z3.FuncDeclRef], clauses: Sequence[Clause],
-            variables: Sequence[z3.ExprRef], ctx: z3.Context) -> str:
+            variables: Sequence[z3.ExprRef], ctx: z3.Context, leaves: _Leaves) -> str:
     solver = z3.Solver(ctx=ctx)
     for cl in clauses:
         body = ([cl.body.term()] if cl.body is not None else []) + [cl.constraint]
         head = cl.head.term() if cl.head is not None else z3.BoolVal(False, ctx)
         rule = z3.Implies(z3.And(*body) if len(body) > 1 else body[0], head)
-        used = [v for v in variables if _mentions(rule, v)]
+        under = leaves.of(rule)
+        used = [v for v in variables if v.get_id() in under]
         solver.add(z3.ForAll(used, rule) if used else rule)
     return f"; {title}\n(set-logic HORN)\n{solver.sexpr()}(check-sat)\n"
 
 
-def _mentions(term: z3.ExprRef, var: z3.ExprRef) -> bool:
-    todo = [term]
-    seen: set[int] = set()
-    while todo:
-        t = todo.pop()
-        if t.get_id() in seen:
-            continue
-        seen.add(t.get_id())
-        if t.eq(var):
-            return True
-        todo.extend(t.children())
-    return False
+class _Leaves:
+    """The ids of the leaves (constants) under each term, memoised across all the clauses of
+    a mission's scripts: their terms share most of their sub-terms, and asking each clause for
+    each variable in turn walked them again and again (a 27-row hard table took 150 s). Every
+    term memoised is kept alive with its entry, so that z3 cannot hand its id to another."""
+
+    def __init__(self) -> None:
+        self.memo: dict[int, tuple[z3.ExprRef, frozenset[int]]] = {}
+
+    def of(self, term: z3.ExprRef) -> frozenset[int]:
+        memo = self.memo
+        stack: list[tuple[z3.ExprRef, list[z3.ExprRef] | None]] = [(term, None)]
+        while stack:
+            t, kids = stack.pop()
+            i = t.get_id()
+            if i in memo:
+                continue
+            if kids is None:
+                kids = t.children() if z3.is_app(t) else []
+                if not kids:
+                    memo[i] = (t, frozenset((i,)))
+                    continue
+                stack.append((t, kids))
+                stack.extend((k, None) for k in kids if k.get_id() not in memo)
+            else:
+                memo[i] = (t, frozenset().union(*(memo[k.get_id()][1] for k in kids)))
+        return memo[term.get_id()][1]
 
 
 def obligation_scripts(mission: Mission) -> dict[str, str]:
@@ -60,6 +76,7 @@ def obligation_scripts(mission: Mission) -> dict[str, str]:
     preds = [hs.pred[r] for r in hs.rows]
     variables = hs.variables()
     out: dict[str, str] = {}
+    leaves = _Leaves()
     goals = [r for r in mission.rows if r.kind is RowKind.GOAL]
     nonterminal = [r for r in mission.rows if not r.terminal]
 
@@ -67,7 +84,7 @@ def obligation_scripts(mission: Mission) -> dict[str, str]:
             z3.FuncDeclRef] = (), more_vars: Sequence[z3.ExprRef] = ()) -> None:
         out[name] = _script(f"{mission.name}: {title}", list(preds) + list(more_preds),
                             list(hs.clauses) + list(extra), list(variables) + list(more_vars),
-                            enc.ctx)
+                            enc.ctx, leaves)
 
     emit(ob.REACHABLE, "a GOAL row is reachable (unsat = yes)",
          safety.bad_clauses(hs, lambda h, r: enc.true(), goals))
