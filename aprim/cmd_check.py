@@ -31,16 +31,27 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
     left = None if deadline is None else max(0.001, deadline - time.perf_counter())
     report = check(mission, engine=args.engine, timeout=left)
+    scripts: dict[str, str] = {}
+    cut = False
     if target is not None:
+        from proofs.smtlib_export import ExportTimedOut
+
+        try:
+            scripts = to_smtlib(mission, deadline)
+        except ExportTimedOut:
+            cut = True  # the report, certificates and traces are still written
+            sys.stderr.write(f"aprim: warning: the --timeout of {args.timeout:g} s ran out "
+                             "while writing the SMT-LIB2 obligation scripts; they are not in "
+                             f"{args.out} (run without --timeout to have them)\n")
         with staged_output(target) as tmp:
-            write_out_dir(report, tmp, to_smtlib(mission))
+            write_out_dir(report, tmp, scripts)
     if args.json:
         print(json.dumps(report_json(report), indent=2))
     else:
         print(report_text(report, color=sys.stdout.isatty()))
         if args.out is not None:
-            print(f"wrote certificates, SMT-LIB2 obligations, witnesses and counterexamples "
-                  f"to {args.out}")
+            what = "SMT-LIB2 obligations, " if scripts or not cut else ""
+            print(f"wrote certificates, {what}witnesses and counterexamples to {args.out}")
     return report.exit_code()
 
 

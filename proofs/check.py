@@ -104,6 +104,7 @@ def recheck(certificate: Certificate) -> bool:
     return _recheck(certificate)
 
 
-def to_smtlib(mission: Mission) -> dict[str, str]:
-    """Obligation name -> an SMT-LIB2 script (HORN logic) stating it, for ``--out DIR``."""
-    return obligation_scripts(mission)
+def to_smtlib(mission: Mission, deadline: float | None = None) -> dict[str, str]:
+    """Obligation name -> an SMT-LIB2 script (HORN logic) stating it, for ``--out DIR``; past
+    ``deadline`` (``time.perf_counter()``) :class:`~proofs.smtlib_export.ExportTimedOut`."""
+    return obligation_scripts(mission, deadline)

@@ -9,6 +9,7 @@ there ``unsat`` means GOAL is reachable.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 
 import z3
@@ -22,18 +23,22 @@ from proofs.termination import TerminationChecker
 from spec.model import Contract, Mission, Row, RowKind
 from spec.semantics import Semantics
 
-__all__ = ["obligation_scripts"]
+__all__ = ["ExportTimedOut", "obligation_scripts"]
 
 
 def _script(title: str, preds: Sequence[z3.FuncDeclRef], clauses: Sequence[Clause],
-            variables: Sequence[z3.ExprRef], ctx: z3.Context, leaves: _Leaves) -> str:
+            variables: Sequence[z3.ExprRef], ctx: z3.Context, leaves: _Leaves,
+            deadline: float | None) -> str:
     solver = z3.Solver(ctx=ctx)
-    for cl in clauses:
+    position = {v.get_id(): k for k, v in enumerate(variables)}
+    for n, cl in enumerate(clauses):
+        if deadline is not None and n % 64 == 0 and time.perf_counter() >= deadline:
+            raise ExportTimedOut(title)
         body = ([cl.body.term()] if cl.body is not None else []) + [cl.constraint]
         head = cl.head.term() if cl.head is not None else z3.BoolVal(False, ctx)
         rule = z3.Implies(z3.And(*body) if len(body) > 1 else body[0], head)
-        under = leaves.of(rule)
-        used = [v for v in variables if v.get_id() in under]
+        used = [variables[k] for k in sorted(position[i] for i in leaves.of(rule)
+                                             if i in position)]
         solver.add(z3.ForAll(used, rule) if used else rule)
     return f"; {title}\n(set-logic HORN)\n{solver.sexpr()}(check-sat)\n"
 
@@ -67,8 +72,17 @@ class _Leaves:
         return memo[term.get_id()][1]
 
 
-def obligation_scripts(mission: Mission) -> dict[str, str]:
-    """Obligation name -> SMT-LIB2 HORN script (well-formed has none)."""
+class ExportTimedOut(TimeoutError):
+    """Writing the scripts ran past the caller's deadline (``script`` names the one cut)."""
+
+    def __init__(self, script: str) -> None:
+        super().__init__(f"the deadline passed while writing {script!r}")
+        self.script = script
+
+
+def obligation_scripts(mission: Mission, deadline: float | None = None) -> dict[str, str]:
+    """Obligation name -> SMT-LIB2 HORN script (well-formed has none); past ``deadline`` (a
+    ``time.perf_counter()`` reading, looked at every 64 clauses) :class:`ExportTimedOut`."""
     enc = Encoding(mission)
     graph = RowGraph(mission)
     safety = SafetyChecker(mission, enc, graph, Semantics(mission), lambda: None)
@@ -84,7 +98,7 @@ def obligation_scripts(mission: Mission) -> dict[str, str]:
             z3.FuncDeclRef] = (), more_vars: Sequence[z3.ExprRef] = ()) -> None:
         out[name] = _script(f"{mission.name}: {title}", list(preds) + list(more_preds),
                             list(hs.clauses) + list(extra), list(variables) + list(more_vars),
-                            enc.ctx, leaves)
+                            enc.ctx, leaves, deadline)
 
     emit(ob.REACHABLE, "a GOAL row is reachable (unsat = yes)",
          safety.bad_clauses(hs, lambda h, r: enc.true(), goals))
@@ -94,6 +108,8 @@ def obligation_scripts(mission: Mission) -> dict[str, str]:
     t_preds: list[z3.FuncDeclRef] = []
     t_clauses: list[Clause] = list(stuck)
     for rows, edges in graph.suffix_components():
+        if deadline is not None and time.perf_counter() >= deadline:
+            raise ExportTimedOut(ob.TERMINATION)
         cps, ccl, _ = term.trail_clauses(rows, edges, 3)
         t_preds += [p for p in cps if p.name().startswith("T")]
         t_clauses += [c for c in ccl if c not in hs.clauses]

@@ -26,8 +26,8 @@ SMALL = (160, 120)  # the hand camera at a quarter of its size: the same path, c
 
 
 def _render(robot: MujocoRobot) -> np.ndarray:
-    """The hand camera's plain render (the robot's own renderer, made by its first frame)."""
-    return robot._renderers["hand"].render(robot.data, "hand_cam")
+    """The hand camera's plain render (the robot's own renderer for the hand camera's size)."""
+    return robot.renderer(*SMALL).render(robot.data, "hand_cam")
 
 
 def test_gap_off_frame_is_the_render(office: World) -> None:

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from proofs import Status, check
+from proofs import Status, check, to_smtlib
+from proofs.smtlib_export import ExportTimedOut
 from proofs.traces import replay
 from spec.loader import load_mission, load_mission_text
 from spec.model import Mission
@@ -177,3 +178,13 @@ def test_cli_timeout_covers_reading_the_mission(tmp_path: Path) -> None:
     small = tmp_path / "small.yaml"
     small.write_text(_long_chain(40))
     assert _aprim("check", "small.yaml", "--timeout", "600", cwd=tmp_path).returncode == 0
+
+
+def test_cli_timeout_covers_writing_the_obligation_scripts(tmp_path: Path) -> None:
+    """``check --out --timeout`` watches the deadline while the HORN scripts are written
+    (the CLI then leaves them out with a warning and writes the rest); the control without a
+    deadline writes them. Driven with a deadline already past: nothing depends on speed."""
+    mission = _load(_long_chain(40))
+    with pytest.raises(ExportTimedOut):
+        to_smtlib(mission, time.perf_counter() - 1.0)
+    assert set(to_smtlib(mission)) >= {"reachable", "no-stuck"}
