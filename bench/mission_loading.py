@@ -22,14 +22,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-import yaml  # noqa: E402
-
 import spec.yaml_source as ys  # noqa: E402
 from spec.loader import load_mission  # noqa: E402
-
-
-class _PurePython(ys._AliasRefusingComposer, yaml.SafeLoader):
-    """The baseline: the pure-Python scanner and parser under the same composer."""
 
 
 def _chain(n: int) -> str:
@@ -58,7 +52,7 @@ def main() -> None:
             path.write_text(_chain(n))
             ys._NoAliasLoader = fast  # type: ignore[misc]
             ours = _load_seconds(path)
-            ys._NoAliasLoader = _PurePython  # type: ignore[misc]
+            ys._NoAliasLoader = ys._PureNoAliasLoader  # type: ignore[misc]
             base = _load_seconds(path)
             ys._NoAliasLoader = fast  # type: ignore[misc]
             print(f"{n:>7} {ours:>9.2f} {base:>14.2f} {base / ours:>6.1f}x", flush=True)

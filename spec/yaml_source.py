@@ -96,6 +96,11 @@ class _AliasRefusingComposer(yaml.composer.Composer):
 
 _DEADLINE_EVERY = 256
 
+class _PureNoAliasLoader(_AliasRefusingComposer, yaml.SafeLoader):
+    """The pure-Python safe loader with the composer above: the fallback, and what words and
+    locates a syntax error (libyaml's messages and marks are coarser: see :func:`parse_yaml`)."""
+
+
 _CParser: Any = getattr(yaml, "cyaml", None) and getattr(yaml.cyaml, "CParser", None)
 
 if _CParser is not None:
@@ -111,8 +116,7 @@ if _CParser is not None:
             yaml.constructor.SafeConstructor.__init__(self)
             yaml.resolver.Resolver.__init__(self)
 else:  # pragma: no cover - PyYAML built without libyaml
-    class _NoAliasLoader(_AliasRefusingComposer, yaml.SafeLoader):  # type: ignore[no-redef]
-        """The pure-Python safe loader with the composer above."""
+    _NoAliasLoader = _PureNoAliasLoader  # type: ignore[misc,assignment]
 
 
 class LoadTimedOut(TimeoutError):
@@ -201,11 +205,31 @@ def parse_yaml(text: str | bytes, file: str, deadline: float | None = None) -> Y
         line = str(text)[: text.index("\x00")].count("\n") + 1
         raise SpecError(Location(file, line, 1), "", "NUL byte in text")
     try:
-        loader = _NoAliasLoader(text)
+        return _parse_text(text, file, deadline, _NoAliasLoader)
+    except _SyntaxError as fast:
+        if _NoAliasLoader is _PureNoAliasLoader:
+            raise SpecError(fast.location, "", fast.message) from None
+        # libyaml found the file malformed: the pure-Python parser says where and what in the
+        # words (and at the line and column) aprim's errors have always used
+        try:
+            _parse_text(text, file, deadline, _PureNoAliasLoader)
+        except _SyntaxError as exc:
+            raise SpecError(exc.location, "", exc.message) from None
+        raise SpecError(fast.location, "", fast.message) from None
+
+
+class _SyntaxError(SpecError):
+    """A YAML syntax error (re-worded by the pure-Python parser when libyaml found it)."""
+
+
+def _parse_text(text: str, file: str, deadline: float | None, loader_class: Any) -> YNode:
+    top = Location(file, 1, 1)
+    try:
+        loader = loader_class(text)
         loader.deadline = deadline
     except yaml.reader.ReaderError as exc:
         line = text[: exc.position].count("\n") + 1
-        raise SpecError(Location(file, line, 1), "", f"invalid YAML: {exc.reason}") from None
+        raise _SyntaxError(Location(file, line, 1), "", f"invalid YAML: {exc.reason}") from None
     try:
         try:
             node = loader.get_single_node()
@@ -215,12 +239,12 @@ def parse_yaml(text: str | bytes, file: str, deadline: float | None = None) -> Y
                                 f"nesting deeper than {MAX_DEPTH} levels") from None
             mark = exc.problem_mark or exc.context_mark
             loc = Location(file, mark.line + 1, mark.column + 1) if mark else top
-            raise SpecError(loc, "", f"invalid YAML: {exc.problem or exc.context}") from None
+            raise _SyntaxError(loc, "", f"invalid YAML: {exc.problem or exc.context}") from None
         except yaml.reader.ReaderError as exc:
             line = text[: exc.position].count("\n") + 1
-            raise SpecError(Location(file, line, 1), "", f"invalid YAML: {exc.reason}") from None
+            raise _SyntaxError(Location(file, line, 1), "", f"invalid YAML: {exc.reason}") from None
         except yaml.YAMLError as exc:
-            raise SpecError(top, "", f"invalid YAML: {exc}") from None
+            raise _SyntaxError(top, "", f"invalid YAML: {exc}") from None
         except _AliasFound as alias:
             loc = Location(file, alias.line, alias.col)
             raise SpecError(loc, "", "YAML aliases (*name) are not allowed") from None
