@@ -124,20 +124,28 @@ def test_search_then_approach_from_an_off_stop(office: World, off: tuple[float, 
     assert found == {s.name: s.name == target_shelf for s in told.shelves}
     # APPROACH from where SEARCH left the robot on the target's shelf.
     assert search is not None
-    _stand_off(robot, target_stop, off)
-    estimate = search.estimate
-    approach = Approach(robot, target_stop, entry.image, (entry.thickness, entry.height),
+    error, squareness = _approach_from(robot, target_stop, off, entry, search.estimate)
+    assert float(np.linalg.norm(error)) < 0.005, error
+    assert squareness < 2.0  # square to the spine
+    assert ground_truth(robot)["near"] is True
+
+
+def _approach_from(robot: MujocoRobot, stop: Shelf, off: tuple[float, float, float],
+                   entry: CatalogueEntry, estimate: BookEstimate | None
+                   ) -> tuple[npt.NDArray[np.float64], float]:
+    """APPROACH (asserted Success) from ``off`` the stop, with SEARCH's ``estimate``: the tool's
+    true offset from the pre-grasp point, and the hand's angle (degrees) off the spine's normal."""
+    _stand_off(robot, stop, off)
+    approach = Approach(robot, stop, entry.image, (entry.thickness, entry.height),
                         lambda: estimate)
     result = approach.run(Call(row=3, primitive="APPROACH", param="TARGET"))
     assert result.outcome.value == "ok", result.message
     spine, n = _spine(robot)
     pregrasp = spine + n * Tolerances().pregrasp_standoff
     site = robot.model.site("tool").id
-    tool = robot.data.site_xpos[site]
-    assert float(np.linalg.norm(tool - pregrasp)) < 0.005, (tool - pregrasp)
     hand_x = robot.data.site_xmat[site].reshape(3, 3)[:, 0]
-    assert math.degrees(math.acos(min(1.0, float(-hand_x @ n)))) < 2.0  # square to the spine
-    assert ground_truth(robot)["near"] is True
+    return (robot.data.site_xpos[site] - pregrasp,
+            math.degrees(math.acos(min(1.0, float(-hand_x @ n)))))
 
 
 def test_approach_with_the_camera_model_wrong(office: World) -> None:
@@ -153,19 +161,10 @@ def test_approach_with_the_camera_model_wrong(office: World) -> None:
     _stand_off(robot, shelf, (0.05, -0.03, 5.0))
     s = _search(robot, shelf, entry)
     assert s.run(Call(row=2, primitive="SEARCH", param="TARGET")).outcome.value == "ok"
-    estimate = s.estimate
-    _stand_off(robot, shelf, (0.05, -0.03, 5.0))
-    approach = Approach(robot, shelf, entry.image, (entry.thickness, entry.height),
-                        lambda: estimate)
-    result = approach.run(Call(row=3, primitive="APPROACH", param="TARGET"))
-    assert result.outcome.value == "ok", result.message
-    spine, n = _spine(robot)
-    pregrasp = spine + n * Tolerances().pregrasp_standoff
-    site = robot.model.site("tool").id
-    error = float(np.linalg.norm(robot.data.site_xpos[site] - pregrasp))
+    offset, squareness = _approach_from(robot, shelf, (0.05, -0.03, 5.0), entry, s.estimate)
+    error = float(np.linalg.norm(offset))
     assert error < 0.005 + _calibration_bound(robot), (error, _calibration_bound(robot))
-    hand_x = robot.data.site_xmat[site].reshape(3, 3)[:, 0]
-    assert math.degrees(math.acos(min(1.0, float(-hand_x @ n)))) < 2.0
+    assert squareness < 2.0
     assert ground_truth(robot)["near"] is True
 
 
