@@ -10,7 +10,12 @@ on compares each :meth:`~GraspMonitor.check` against them:
 - **closure**: a finger whose proximal joint closes ``lost_closure`` rad beyond where it held
   the book has nothing left between its pad and the thumb.
 
-Any of these makes the report ``held=False`` with the reason; milder drops (force below
+Any of these makes the report ``held=False`` with the reason, once it has lasted
+``debounce_s`` (checked every tick: a jolt at the lift's turn-around unloaded both fingers
+opposite the thumb for one 20 ms tick while the book stayed in the hand, 3 mm lower, and
+RELEASE gave up on a book it held: issue 16, campaign seed 8 run 47); until then the report
+is ``held=True, slipping=True`` with the reason. A check that follows no recent held one
+(further apart than ``debounce_s``) reports the loss at once. Milder drops (force below
 ``slip_force_ratio``, closure beyond ``slip_closure``) report ``slipping=True`` while still held,
 so that a carrier can slow down. MOVE_TO calls ``check()`` once per control tick while the robot
 carries a book and ends in Fail when ``held`` turns False; the decision program's monitor then
@@ -81,11 +86,13 @@ class GraspMonitor:
         lost_closure: a proximal joint closing this far (rad) past the grasp means lost.
         slip_closure: closing this far means slipping.
         min_force: the least total force (N) of a grasp worth engaging.
+        debounce_s: how long (s) a loss must last on consecutive checks to be reported.
     """
 
     def __init__(self, robot: Robot, *, lost_force_ratio: float = 0.3,
                  slip_force_ratio: float = 0.6, lost_closure: float = 0.25,
-                 slip_closure: float = 0.08, min_force: float = 1.0) -> None:
+                 slip_closure: float = 0.08, min_force: float = 1.0,
+                 debounce_s: float = 0.06) -> None:
         if not 0.0 < lost_force_ratio <= slip_force_ratio <= 1.0:
             raise ValueError("need 0 < lost_force_ratio <= slip_force_ratio <= 1")
         if not 0.0 < slip_closure <= lost_closure:
@@ -96,6 +103,8 @@ class GraspMonitor:
         self._lost_closure = lost_closure
         self._slip_closure = slip_closure
         self._min_force = min_force
+        self._debounce = debounce_s
+        self._loss_since: float | None = None
         self._baseline: GraspBaseline | None = None
         self._last: GraspReport | None = None
 
@@ -121,6 +130,7 @@ class GraspMonitor:
         if ok and total < self._min_force:
             ok, why = False, f"total grip force {total:.2f} N is too weak"
         stamp = self._robot.time
+        self._loss_since = None
         if ok:
             self._baseline = GraspBaseline(total, _proximal(state), stamp)
         else:
@@ -156,5 +166,14 @@ class GraspMonitor:
         elif ratio < self._slip_ratio or closure > self._slip_closure:
             slipping = True
             reason = f"slipping: force {ratio:.0%}, closure {closure:.2f} rad"
+        if held:
+            self._loss_since = None
+        else:
+            last = self._last
+            recent = last is not None and last.held and stamp - last.stamp <= self._debounce
+            if self._loss_since is None or not recent:
+                self._loss_since = stamp
+            if recent and stamp - self._loss_since < self._debounce:
+                held, slipping, reason = True, True, f"{reason} (for {stamp - self._loss_since:.2f} s)"
         self._last = GraspReport(held, slipping, reason, ratio, closure, stamp)
         return self._last

@@ -33,13 +33,14 @@ from primitives.manipulation.arm_kinematics import (
 )
 from primitives.manipulation.landing import LandingConfig, LandingDetector
 from primitives.manipulation.motions import (
+    Expect,
     Frame,
     Hand,
     HandGeometry,
     Keyframe,
     SqueezePlan,
 )
-from primitives.robot import Robot
+from primitives.robot import HandState, Robot
 
 __all__ = ["BookEstimate", "MotionPlayer", "PlannedSegment", "TickResult", "plan_failure"]
 
@@ -133,6 +134,7 @@ class _Live:
     close_targets: list[float] = field(default_factory=list)
     close_stopped: list[bool] = field(default_factory=list)
     squeezing: bool = False
+    firm: bool = False  # keep the grip firm (a keyframe that expects the book held)
     guarded: bool = False
     landing: LandingDetector | None = None  # a guarded lowering's touch-down sensing
     landed: bool = False
@@ -195,6 +197,10 @@ class MotionPlayer:
         self._bias = np.zeros(self._n_arm)
         self._depth: float | None = None  # the insertion depth reached, when cut short
         self._hold: tuple[float, float, float] | None = None  # where the held base belongs
+        #: The fingers the last guarded close gripped with, and how far (rad) each has been
+        #: firmed up since (:class:`SqueezePlan`); empty when the hand holds nothing.
+        self._grip: tuple[bool, ...] = ()
+        self._firmed: list[float] = []
         self.message = ""
 
     # ------------------------------------------------------------------ public
@@ -398,12 +404,17 @@ class MotionPlayer:
             live = _Live(kf, self._planned_q, path, self._hand_target, kf.base_back,
                          max(1, round(kf.duration / self.dt)))
             if kf.hand is Hand.OPEN:
+                self._grip = ()
                 self.set_hand_target(self.robot.description.hand_open)
             elif kf.hand is Hand.PRESHAPE:
+                self._grip = ()
                 self.set_hand_target(self.preshape())
             elif kf.hand is Hand.CLOSE:
+                self._grip = ()
                 live.close_targets = list(self._hand_target)
                 live.close_stopped = [False] * (len(self._hand_target) // 2)
+            elif kf.hand is Hand.KEEP and kf.expect is Expect.HELD:
+                live.firm = bool(self._grip)
             if kf.guarded:
                 live.guarded = True
                 live.landing = LandingDetector(self.robot, self.landing)
@@ -438,6 +449,10 @@ class MotionPlayer:
             self._hold_base(live.hold)
         if live.close_targets:
             self._close_tick(live)
+        elif live.firm:
+            targets = list(self._hand_target)
+            if self._firm_up(targets, robot.hand_state()):
+                self.set_hand_target(targets)
         if live.landing is not None and not live.landed and live.landing.update():
             # The surface bears the book: the arm stops where it is (the rest of the path is
             # not played, so the way back starts here).
@@ -551,12 +566,32 @@ class MotionPlayer:
                     targets[2 * f + 1] = min(targets[2 * f + 1] + 0.5 * step, plan.max_close)
             if all(live.close_stopped) or live.ticks >= live.n_ticks // 2:
                 live.squeezing = True
+                self._grip = tuple(live.close_stopped)
+                self._firmed = [0.0] * len(self._grip)
                 for f, stopped in enumerate(live.close_stopped):
                     if stopped:
                         extra = plan.thumb_squeeze if f == 0 else plan.squeeze
                         targets[2 * f] = state.positions[2 * f] + extra
                         targets[2 * f + 1] = state.positions[2 * f + 1] + plan.distal_squeeze
+        else:
+            self._firm_up(targets, state)
         self.set_hand_target(targets)
+
+    def _firm_up(self, targets: list[float], state: HandState) -> bool:
+        """Close each gripping finger that presses less than its force floor one
+        :attr:`SqueezePlan.firm_step` further (see :class:`SqueezePlan`); True if any moved."""
+        plan = self.squeeze
+        moved = False
+        for f, gripping in enumerate(self._grip):
+            floor = plan.thumb_force if f == 0 else plan.finger_force
+            if (not gripping or state.pad_forces[f] >= floor
+                    or abs(state.efforts[2 * f]) >= plan.max_effort
+                    or self._firmed[f] + plan.firm_step > plan.max_firm + 1e-9):
+                continue
+            targets[2 * f] = min(targets[2 * f] + plan.firm_step, plan.max_close)
+            self._firmed[f] += plan.firm_step
+            moved = True
+        return moved
 
     def _finish(self, live: _Live) -> None:
         driven = live.base_goal

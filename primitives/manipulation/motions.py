@@ -142,13 +142,29 @@ class SqueezePlan:
     past where it stopped (the thumb ``thumb_squeeze``, so that it balances the two fingers
     opposite), distal joints ``distal_squeeze`` past theirs. The squeeze stays below the finger
     actuators' torque limit on purpose: a saturated servo has no stiffness left, and the pinch
-    then drifts toward the weaker side at the slightest load."""
+    then drifts toward the weaker side at the slightest load.
+
+    The offsets alone do not make a grip: where the book shifts toward one side as the fingers
+    close, a finger's offset is taken up and it presses only a few newtons (issue 16: a thumb
+    at 15 N and a finger at 4 N let a heavy book slide out during the pull; a finger at 3.7 N
+    let another turn in the grip and fall when the hand swung it upright). So each gripping
+    finger is then *firmed up*: while its tactile force is below ``thumb_force`` (the thumb)
+    or ``finger_force`` (each finger opposite), its proximal target closes ``firm_step`` rad a
+    tick, at most ``max_firm`` rad in all, and never while its actuator's effort is already
+    ``max_effort`` N·m (the datasheet's 3 N·m less a margin: the servo keeps its stiffness).
+    The same firming goes on while a keyframe expects the book held (the grip is kept, not
+    just set once)."""
 
     close_speed: float = 1.5
     squeeze: float = 0.07
     thumb_squeeze: float = 0.14
     distal_squeeze: float = 0.1
     max_close: float = 1.1
+    thumb_force: float = 18.0
+    finger_force: float = 8.0
+    firm_step: float = 0.005
+    max_firm: float = 0.2
+    max_effort: float = 2.4
 
 
 #: The carry posture's lift (m): high enough that the hand can point down over the base.
@@ -190,6 +206,12 @@ LAND_BAND = 0.015
 LET_GO_BAND = 0.12
 
 _LOWER_FROM = 0.04  # the reach keyframe leaves the book's bottom this far above the surface
+#: The tip-up swings the book from hanging under the hand to upright ahead of it with its bottom
+#: this far above the taught surface (m). The swing's lowest corner passes ~20 cm below the
+#: tool point: at 12 cm (the first taught value) a 0.26 m book that had slid 10 mm in the grip
+#: struck the desk's edge mid-swing and was knocked out of the hand (issue 16, campaign seed 8,
+#: run 47).
+_TIP_UP_Z = 0.20
 _LOWER_SPEED = (_LOWER_FROM + LAND_BAND) / 3.0  # m/s: slow enough to feel the landing
 
 
@@ -201,7 +223,8 @@ def release_motion(band: float = LAND_BAND) -> tuple[Keyframe, ...]:
     return (
         Keyframe("unroll", 1.6, frame=Frame.BASE, tool=(0.40, 0.0, 1.00), pitch=math.pi / 2,
                  expect=Expect.HELD),
-        Keyframe("tip_up", 1.6, frame=Frame.PLACE, tool=(0.58, 0.0, 0.12), expect=Expect.HELD),
+        Keyframe("tip_up", 1.6, frame=Frame.PLACE, tool=(0.58, 0.0, _TIP_UP_Z),
+                 expect=Expect.HELD),
         Keyframe("reach", 1.4, frame=Frame.PLACE, tool=(0.70, 0.0, _LOWER_FROM),
                  expect=Expect.HELD),
         Keyframe("lower", (_LOWER_FROM + band) / _LOWER_SPEED, frame=Frame.PLACE,

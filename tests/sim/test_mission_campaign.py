@@ -89,12 +89,6 @@ def test_campaign_rates_out_feeds_analyze(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=(
-    "known defects, issue 16 (open): with the appearance gap and RELEASE by touch on, seed 8 "
-    "gives 2 violations of 50 - run 47: the friction grasp creeps over RELEASE retries and "
-    "the book falls before a Give up (property released_only_by_release); run 48: a PICK_OUT "
-    "Fail under wheel slip and the gap whose restore leaves `near` false. Replay: aprim "
-    "campaign --backend sim --seed 8 --runs 50 --run-index 47|48"))
 def test_sim_campaign_of_50_runs_with_random_faults(office: World) -> None:
     result = _campaign(office, 50, seed=8, workers=2)
     _assert_clean(result)
