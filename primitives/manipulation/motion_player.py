@@ -153,6 +153,15 @@ def plan_failure(message: str) -> str:
     return f"plan: {message}"
 
 
+def _pinch(touching: Sequence[bool]) -> tuple[bool, ...]:
+    """The fingers to firm up, given which touch the book: all that touch when the thumb
+    (finger 0) and a finger opposite both do, else none. Fingers pressing on a book with
+    nothing opposite them (a grasp missed across the spine: the thumb in the air) push it
+    over instead of gripping it (issue 16: a book on the desk tipped 90°)."""
+    flags = tuple(bool(t) for t in touching)
+    return flags if flags and flags[0] and any(flags[1:]) else ()
+
+
 class MotionPlayer:
     """Plays steps on ``robot``; see the module docstring.
 
@@ -566,7 +575,7 @@ class MotionPlayer:
                     targets[2 * f + 1] = min(targets[2 * f + 1] + 0.5 * step, plan.max_close)
             if all(live.close_stopped) or live.ticks >= live.n_ticks // 2:
                 live.squeezing = True
-                self._grip = tuple(live.close_stopped)
+                self._grip = _pinch(live.close_stopped)
                 self._firmed = [0.0] * len(self._grip)
                 for f, stopped in enumerate(live.close_stopped):
                     if stopped:
@@ -579,9 +588,12 @@ class MotionPlayer:
 
     def _firm_up(self, targets: list[float], state: HandState) -> bool:
         """Close each gripping finger that presses less than its force floor one
-        :attr:`SqueezePlan.firm_step` further (see :class:`SqueezePlan`); True if any moved."""
+        :attr:`SqueezePlan.firm_step` further (see :class:`SqueezePlan`), while the thumb and
+        a finger opposite both touch; True if any moved."""
         plan = self.squeeze
         moved = False
+        if not _pinch(state.finger_contacts):  # nothing opposes a finger: it would only push
+            return False
         for f, gripping in enumerate(self._grip):
             floor = plan.thumb_force if f == 0 else plan.finger_force
             if (not gripping or state.pad_forces[f] >= floor

@@ -18,7 +18,8 @@ import pytest
 from aprim.sim_run import run_in_sim
 from planner.executor import RunStatus
 from primitives.base import Call
-from primitives.manipulation.landing import GRAVITY, LandingConfig, vertical_load
+from primitives.manipulation import motion_player
+from primitives.manipulation.landing import GRAVITY, LandingDetector, vertical_load
 from primitives.manipulation.motion_player import BookEstimate
 from primitives.manipulation.pick_out import PickOut
 from primitives.manipulation.release import Release
@@ -114,23 +115,33 @@ def test_a_lower_desk_is_not_found_and_the_book_stays_in_the_hand(office: World,
     assert max(abs(a - b) for a, b in zip(r.arm_state().positions, q0)) < ARM_BACK
 
 
+class WobbleDetector(LandingDetector):
+    """The planted bug: a landing 'felt' on any wobble of the wrist reading, either way, as the
+    old lift-effort guard felt one on the lift's damping. (A drop-only threshold is not enough
+    to plant it: since the tip-up ends 20 cm up, the wrist load during this lowering stays
+    0.2-0.7 N above its tare all the way down, measured, so a tiny drop never comes.)"""
+
+    def update(self) -> bool:
+        tared = self.tare is not None
+        super().update()
+        if tared and abs(self.taken) >= NOISE_FELT:
+            self.landed = True
+        return self.landed
+
+
+NOISE_FELT = 0.01  # N: far below the wrist sensor's noise, so the first reading "lands"
+
+
 @pytest.mark.slow
-def test_control_a_detector_that_fires_on_noise_drops_the_book_high(office: World) -> None:
-    """The planted bug: a landing 'felt' on any wobble of the wrist reading, as the old
-    lift-effort guard did; the same measurement must catch the book let go in the air."""
+def test_control_a_detector_that_fires_on_noise_drops_the_book_high(
+        office: World, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The same measurement must catch the book let go in the air by a detector that fires on
+    noise (the guard is what keeps the book in the hand over a lower desk)."""
     world = _lowered(office, 0.04)
     r, pick = _at_desk(world, FaultPlan())
     io = OpenWatcher(r)
     release = Release(io, _held(pick), monitor=pick.grasp_monitor)
-    release_player_landing = LandingConfig(fraction=0.001, min_drop=-1.0, confirm=1)
-    start = release.start
-
-    def start_with_bug(call: Call) -> None:
-        start(call)
-        assert release._player is not None
-        release._player.landing = release_player_landing
-
-    release.start = start_with_bug  # type: ignore[method-assign]
+    monkeypatch.setattr(motion_player, "LandingDetector", WobbleDetector)
     release.run(Call(6, "RELEASE", "TARGET"))
     assert io.opened_at and io.opened_at[0] > RELEASE_HEIGHT, io.opened_at
 
