@@ -41,6 +41,7 @@ __all__ = [
 TIMESTEP = 0.002
 CAMERA_NEAR = 0.01  # m: the hand camera sees a spine 1 cm from its lens
 PARKED_Z = -10.0  # hidden obstacles that are not present wait here, under the floor
+FLOOR_GRID = 1.0  # m: the floor plane's rendering grid (see _room)
 
 G = mujoco.mjtGeom
 
@@ -95,8 +96,11 @@ def _room(spec: mujoco.MjSpec, world: World) -> None:
     floor_mat = spec.add_material(name="floor", texrepeat=[1, 1], texuniform=True)
     floor_mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = floor_tex.name
     cx, cy = (r.xmin + r.xmax) / 2, (r.ymin + r.ymax) / 2
+    # The third size is the plane's rendering grid: 1 m squares, not 0.1 m (17,000 quads, half
+    # of a base-camera frame's CPU on Mesa). The lights are directional, so the floor's shading
+    # is the same on any grid: frames differ by at most 1 grey level on a few edge pixels.
     floor = wb.add_geom(name="floor", type=G.mjGEOM_PLANE, pos=[cx, cy, 0],
-                        size=[(r.xmax - r.xmin) / 2 + 3, (r.ymax - r.ymin) / 2 + 3, 0.1],
+                        size=[(r.xmax - r.xmin) / 2 + 3, (r.ymax - r.ymin) / 2 + 3, FLOOR_GRID],
                         material="floor")
     floor.contype, floor.conaffinity = CONTACT_FLOOR
     t, h = r.wall_thickness, r.wall_height

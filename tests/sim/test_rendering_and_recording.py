@@ -49,6 +49,50 @@ def test_sensor_frames_render_without_shadows_and_repeat_exactly(office: World) 
         snapshot.close()
 
 
+def test_culled_geoms_leave_the_frame_unchanged(office: World) -> None:
+    """Sensor renderers leave out the geoms wholly outside the view frustum: the same frame,
+    pixel for pixel, for the base and hand cameras, a fixed and a free camera, from poses all
+    over the room. Controls: geoms are culled at all, and hiding one geom that is in view is
+    seen by the comparison."""
+    robot = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
+    m, d = robot.model, robot.data
+    rng = np.random.default_rng(5)
+    free = mujoco.MjvCamera()
+    free.type = mujoco.mjtCamera.mjCAMERA_FREE
+    free.distance, free.elevation = 2.5, -35.0
+    culling, plain = CameraRenderer(m, 320, 240), CameraRenderer(m, 320, 240, cull=False)
+    room = office.room
+    culled = 0
+    try:
+        for _ in range(6):
+            x, y = rng.uniform(room.xmin + 0.5, room.xmax - 0.5, 2)
+            d.qpos[robot._base_q:robot._base_q + 3] = (x, y, rng.uniform(-np.pi, np.pi))
+            mujoco.mj_forward(m, d)
+            free.lookat[:] = (x, y, 0.6)
+            free.azimuth = float(rng.uniform(0.0, 360.0))
+            for cam in ("base_cam", "hand_cam", "overview", free):
+                frame = culling.render(d, cam)
+                culled += int(culling._outside_view(d).sum())
+                assert np.array_equal(frame, plain.render(d, cam)), cam
+        assert culled > 100  # the frustum test does leave geoms out
+        # Control: a geom in view, hidden, changes the frame the comparison sees.
+        d.qpos[robot._base_q:robot._base_q + 3] = (office.start.x, office.start.y,
+                                                   office.start.yaw)
+        mujoco.mj_forward(m, d)
+        frame = plain.render(d, "overview")
+        inside = np.flatnonzero(~plain._outside_view(d) & (m.geom_type == 6))
+        seen = next(i for i in inside if m.geom_rbound[i] > 0.3)
+        group = int(m.geom_group[seen])
+        m.geom_group[seen] = 5
+        try:
+            assert not np.array_equal(frame, plain.render(d, "overview"))
+        finally:
+            m.geom_group[seen] = group
+    finally:
+        culling.close()
+        plain.close()
+
+
 def test_record_gif_and_mp4(office: World, tmp_path: Path) -> None:
     robot = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
     rec = FrameRecorder(robot.model, "overview", 160, 120)
