@@ -172,7 +172,7 @@ class MujocoRobot:
         if noise.range_dropout > 0.0:
             hit &= self._rng.range.random(raw.shape) >= noise.range_dropout
         ranges = np.where(hit, np.maximum(raw, 0.0), math.inf)
-        return RangeScan(self.time, self._angles, tuple(float(r) for r in ranges),
+        return RangeScan(self.time, self._angles, tuple(ranges.tolist()),
                          SCAN_MAX_RANGE, SCAN_HEIGHT)
 
     def camera_image(self, camera: CameraName) -> CameraImage | None:

@@ -70,19 +70,22 @@ class CameraRenderer:
             return np.zeros(self._model.ngeom, bool)
         fwd = np.asarray(cam.forward, np.float64)
         up = np.asarray(cam.up, np.float64)
-        axes = np.stack([np.cross(fwd, up), up, fwd])
-        p = (data.geom_xpos - np.asarray(cam.pos, np.float64)) @ axes.T
         near = float(cam.frustum_near)
         top, bottom, centre = float(cam.frustum_top), float(cam.frustum_bottom), \
             float(cam.frustum_center)
         half = max(float(cam.frustum_width),
                    0.5 * self.width / self.height * (top - bottom))
+        # Outward normals of the four side planes (through the eye) in camera axes (right, up,
+        # forward), then in the world: a point is outside a plane by n·(p - eye).
+        a, b, t, u = (centre + half) / near, (centre - half) / near, top / near, bottom / near
+        normals = np.array([[1.0, 0.0, -a], [-1.0, 0.0, b], [0.0, 1.0, -t], [0.0, -1.0, u],
+                            [0.0, 0.0, -1.0]])
+        normals[:4] /= np.linalg.norm(normals[:4], axis=1, keepdims=True)
+        world = normals @ np.stack([np.cross(fwd, up), up, fwd])
+        dist = (data.geom_xpos - np.asarray(cam.pos, np.float64)) @ world.T
+        dist[:, 4] += near  # the near plane lies ``near`` in front of the eye
         r = self._rbound * 1.01 + 1e-3  # a margin for float rounding: keep, when in doubt
-        out: npt.NDArray[np.bool_] = np.asarray(p[:, 2] < near - r)
-        for slope, sign, axis in (((centre + half) / near, 1.0, 0), ((centre - half) / near, -1.0, 0),
-                                  (top / near, 1.0, 1), (bottom / near, -1.0, 1)):
-            dist = sign * (p[:, axis] - slope * p[:, 2]) / np.sqrt(1.0 + slope * slope)
-            out |= dist > r
+        out: npt.NDArray[np.bool_] = np.asarray((dist > r[:, None]).any(axis=1))
         return out
 
     def close(self) -> None:

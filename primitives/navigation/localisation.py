@@ -33,12 +33,15 @@ from primitives.navigation.tracking import wrap_angle
 from primitives.world_map import Landmark, Pose2D
 
 __all__ = [
-    "Correction", "LandmarkNoise", "LandmarkObservation", "OdometryIncrement", "OdometryNoise",
+    "LANDMARK_GATE", "Correction", "LandmarkNoise", "LandmarkObservation", "OdometryIncrement", "OdometryNoise",
     "PoseEstimate", "correct", "correct_heading", "expected_observation", "predict",
     "visible_landmarks",
 ]
 
 Matrix = npt.NDArray[np.float64]
+
+#: :func:`correct`'s default χ² gate (2 dof, ≈ 99.9 %) on a landmark's normalised innovation.
+LANDMARK_GATE = 13.8
 
 
 @dataclass(frozen=True, slots=True)
@@ -72,7 +75,7 @@ class PoseEstimate:
         return PoseEstimate(
             Pose2D(float(mean[0]), float(mean[1]), wrap_angle(float(mean[2]))),
             float(mean[3]), float(mean[4]),
-            tuple(tuple(float(v) for v in row) for row in c),
+            tuple(tuple(row) for row in c.tolist()),
         )
 
     def mean_array(self) -> Matrix:
@@ -184,7 +187,7 @@ def correct(
     landmark_xy: tuple[float, float],
     noise: LandmarkNoise = LandmarkNoise(),
     sensor_offset: tuple[float, float] = (0.0, 0.0),
-    gate: float = 13.8,
+    gate: float = LANDMARK_GATE,
 ) -> Correction:
     """EKF update with one range–bearing observation of the landmark at ``landmark_xy``.
 

@@ -24,6 +24,8 @@ class MoveToParams:
 
     A leg (outbound or back) may take ``length / (time_speed_factor · v_max) + time_margin``
     seconds before it counts as stuck. ``settle`` seconds of zero command end every leg.
+    ``skip_blind_frames``: do not take a base-camera frame that cannot move the estimate (no map
+    landmark could give a sighting the EKF would accept: :mod:`~.sighting_gate`).
     """
 
     dt: float = 0.02
@@ -43,6 +45,7 @@ class MoveToParams:
     start_sigma_xy: float = 0.02
     start_sigma_yaw: float = math.radians(1.0)
     remember_obstacles: bool = True
+    skip_blind_frames: bool = True
 
     def __post_init__(self) -> None:
         for name in ("dt", "time_speed_factor", "time_margin", "start_sigma_xy",
@@ -63,7 +66,8 @@ class MoveReport:
     ``begin``: the estimated pose where it started (what a Fail returns to); ``end``: the
     estimate when it ended. ``path``: the outbound plan; ``back``: the way back after a Fail.
     ``seen``: the obstacle that blocked the path. ``trajectory``: estimated poses, one per
-    tick. ``corrections``/``sightings``: landmark fixes accepted / markers seen.
+    tick. ``corrections``/``sightings``: landmark fixes accepted / markers seen;
+    ``frames_skipped``: camera periods with no frame taken (it could not have corrected).
     """
 
     param: str | None
@@ -78,6 +82,7 @@ class MoveReport:
     trajectory: tuple[Pose2D, ...]
     corrections: int
     sightings: int
+    frames_skipped: int = 0
 
 
 def footprint_radius(description: RobotDescription) -> float:

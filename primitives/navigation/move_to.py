@@ -62,6 +62,7 @@ from primitives.navigation.move_targets import MoveTargets
 from primitives.navigation.obstacle_watch import ObstacleReport, watch_path
 from primitives.navigation.path_query import PathResult, PathStatus, plan_path
 from primitives.navigation.rgvg import Rgvg
+from primitives.navigation.sighting_gate import SightingGate
 from primitives.navigation.tracking import (
     SegmentFollower,
     TrackerParams,
@@ -124,6 +125,7 @@ class MoveTo(ActionPrimitive):
     _ticks: int
     _corrections: int
     _sightings: int
+    _skipped: int
     _wall_fixes: int
     _final_turn: bool
     _look_id: int | None
@@ -141,6 +143,7 @@ class MoveTo(ActionPrimitive):
         self.targets = MoveTargets.from_map(rgvg.world_map) if targets is None else targets
         self.detector = MarkerDetector(rgvg.world_map.landmarks, robot.description,
                                        params.markers)
+        self._gate: SightingGate | None = None  # made from the first frame the camera gives
         self.seen: tuple[Box2D, ...] = ()
         self.last_report: MoveReport | None = None
         self._est: PoseEstimate | None = None
@@ -156,6 +159,7 @@ class MoveTo(ActionPrimitive):
         self.rgvg = rgvg
         self.detector = MarkerDetector(rgvg.world_map.landmarks, self.robot.description,
                                        self.params.markers)
+        self._gate = None
 
     @property
     def estimate(self) -> PoseEstimate | None:
@@ -265,7 +269,7 @@ class MoveTo(ActionPrimitive):
         self.last_report = MoveReport(
             self._param, self._target, outcome, self._reason, self._begin, est.pose,
             self._path, self._back, self._seen_now, tuple(self._traj), self._corrections,
-            self._sightings)
+            self._sightings, self._skipped)
         return {}
 
     def feedback(self) -> str:
@@ -330,7 +334,14 @@ class MoveTo(ActionPrimitive):
                 c = correct_heading(est, wall[0], wall[1])
                 est = c.estimate
                 self._wall_fixes += int(c.accepted)
-        for s in self.detector.detect(self.robot.camera_image("base")):
+        gate = self._gate
+        if gate is not None and self.params.skip_blind_frames and not gate.may_correct(est):
+            self._skipped += 1  # this frame could not move the estimate (sighting_gate)
+            return est
+        image = self.robot.camera_image("base")
+        if image is not None and (gate is None or not gate.fits(image)):
+            self._gate = SightingGate.from_frame(self.detector, image)
+        for s in self.detector.detect(image):
             self._sightings += 1
             c = correct(est, s.observation, (s.landmark.x, s.landmark.y), s.noise,
                         sensor_offset=self.detector.sensor_offset)
@@ -397,6 +408,7 @@ class MoveTo(ActionPrimitive):
         self._ticks = 0
         self._corrections = 0
         self._sightings = 0
+        self._skipped = 0
         self._wall_fixes = 0
         self._final_turn = False
         self._look_id = None

@@ -87,10 +87,7 @@ def wall_heading(
         span = float(along.max() - along.min())
         if span < params.min_span:
             continue
-        c = q - q.mean(axis=0)
-        _, _, vt = np.linalg.svd(c, full_matrices=False)
-        d = vt[0]
-        fitted = math.atan2(d[1], d[0])
+        fitted = _line_angle(q - q.mean(axis=0))
         wall_dir = math.pi / 2 if axis == 0 else 0.0
         e = wrap_angle(2.0 * (fitted - wall_dir)) / 2.0  # a line's direction is mod π
         if abs(e) > params.max_error:
@@ -109,6 +106,14 @@ def wall_heading(
 def _inliers(q: npt.NDArray[np.float64], tol: float) -> npt.NDArray[np.float64]:
     """The points within ``tol`` of their own total-least-squares line."""
     c = q - q.mean(axis=0)
-    _, _, vt = np.linalg.svd(c, full_matrices=False)
-    resid = np.abs(c @ vt[1])
+    a = _line_angle(c)
+    resid = np.abs(c @ np.array([-math.sin(a), math.cos(a)]))
     return np.asarray(q[resid <= tol], dtype=np.float64)
+
+
+def _line_angle(c: npt.NDArray[np.float64]) -> float:
+    """The direction (mod π) of the total-least-squares line through the centred points ``c``:
+    the scatter matrix's principal axis, in closed form (what an SVD of ``c`` gives, without
+    its cost at every camera period)."""
+    sxx, syy, sxy = float(c[:, 0] @ c[:, 0]), float(c[:, 1] @ c[:, 1]), float(c[:, 0] @ c[:, 1])
+    return 0.5 * math.atan2(2.0 * sxy, sxx - syy)
