@@ -4,6 +4,7 @@ frame can report, with the detector's largest noise."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -23,10 +24,13 @@ from sim.robot_model import DESCRIPTION
 WALL = Landmark("east", 4.0, 0.0, 1.2, math.pi, 0)  # on the east wall, facing west
 
 
-def _gate() -> SightingGate:
-    detector = MarkerDetector([WALL], DESCRIPTION)
+def _gate(marker: Landmark = WALL, size: bool = False) -> SightingGate:
+    """The gate for a 320x240, 60 deg frame; ``size=False`` turns its image-size test off
+    (``size_margin`` huge) so that only the EKF-gate argument is exercised."""
+    detector = MarkerDetector([marker], DESCRIPTION)
     frame = CameraImage(0.0, "base", np.zeros((240, 320, 3), np.uint8), 60.0)
-    return SightingGate.from_frame(detector, frame)
+    gate = SightingGate.from_frame(detector, frame)
+    return gate if size else dataclasses.replace(gate, size_margin=1e6)
 
 
 def _est(yaw_deg: float, sigma_yaw_deg: float = 1.0, x: float = 0.0) -> PoseEstimate:
@@ -86,3 +90,21 @@ def test_uncertainty_and_range_keep_frames() -> None:
     far = _est(0.0, x=4.0 - gate.detector.params.max_range - 1.0)
     assert not gate.may_correct(far)
     assert not _any_accepted(gate, far)
+
+
+def test_markers_too_small_or_too_oblique_to_read_skip() -> None:
+    """The image-size test: a 0.2 m marker squarely ahead is read at 2-3 m (11 px at ~3.8 m
+    on this camera), not at 5.5 m; nor at 3.7 m seen at 85 deg incidence (while squarely it is). Control: the same
+    estimates with the size test off keep every frame (the EKF gate alone would take them)."""
+    ahead = _gate(size=True)
+    for x, taken in ((4.0 - 2.0, True), (4.0 - 3.0, True), (4.0 - 5.5, False)):
+        assert ahead.may_correct(_est(0.0, x=x)) is taken, x
+        assert _gate().may_correct(_est(0.0, x=x))
+    # The marker turned 85 deg away from the robot on the same wall spot, 3.7 m ahead.
+    slanted = Landmark("slanted", 4.0, 0.0, 1.2, math.pi - math.radians(85.0), 0)
+    assert ahead.may_correct(_est(0.0))
+    assert not _gate(slanted, size=True).may_correct(_est(0.0))
+    assert _gate(slanted).may_correct(_est(0.0))
+    # Uncertainty works for the marker: the far one is taken again with a 0.5 m sigma.
+    far = PoseEstimate.create(Pose2D(4.0 - 5.5, 0.0, 0.0), 0.5, math.radians(1.0))
+    assert ahead.may_correct(far)
