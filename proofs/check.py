@@ -13,7 +13,8 @@ from dataclasses import replace
 
 from proofs.certificates import recheck as _recheck
 from proofs.explicit import check_explicit
-from proofs.property_check import check_properties
+from proofs.property_certificates import KIND as PROPERTY_KIND
+from proofs.property_check import RECHECKED, check_properties
 from proofs.smtlib_export import obligation_scripts
 from proofs.verdict import Certificate, CheckReport, Status, Verdict
 from proofs.z3_engine import check_z3
@@ -93,6 +94,8 @@ def _validated(verdict: Verdict, deadline: float | None = None,
         done.update(batch)
     spent = verdict.seconds + time.perf_counter() - t0
     if ok:
+        if cert.kind == PROPERTY_KIND:  # its message said it was built, not re-checked
+            return replace(verdict, seconds=spent, message=verdict.message + RECHECKED)
         return replace(verdict, seconds=spent)
     return replace(verdict, status=Status.UNKNOWN, seconds=spent,
                    message=f"{verdict.message}; but its certificate did not re-check in a fresh "

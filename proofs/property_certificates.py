@@ -83,17 +83,24 @@ Triple = tuple[int, str, int]  # row, outcome that led into the state, automaton
 _PINV = "(define-fun |pinv "
 _PRANK = "(define-fun |prank "
 _PACC = "(define-fun |pacc "
+_PFAIR = "(define-fun |pfair "
+_PDIST = "(define-fun |pdist "
 _PMAX = "(define-fun |prank-max| () Int "
 _HEAD = re.compile(r"(\d+) (none|ok|fail|giveup) (\d+)\| \((.*?)\) (Bool|Int) (.*)\)$")
 
 
 @dataclass(frozen=True, slots=True)
 class Claim:
-    """One triple's claims: its invariant (Bool term), rank and acceptance index (Int terms)."""
+    """One triple's claims: its invariant (Bool term), rank and acceptance index (Int terms);
+    for a fair-run obligation also its level's helpful row (``fair``: a row id, or negative
+    for a level that avoids acceptance set ``acc``) and its distance to that row's enabled
+    states (``dist``), both Int terms (empty for an all-runs obligation)."""
 
     inv: str
     rank: str
     acc: str
+    fair: str = ""
+    dist: str = ""
 
 
 def _name(kind: str, t: Triple) -> str:
@@ -123,9 +130,10 @@ class PropertyCertificates:
     :meth:`chunks` adds a set of claims (from :func:`certify`, or read back from a file)."""
 
     def __init__(self, mission: Mission, formula: ltl.Formula,
-                 aut: Automaton | None = None) -> None:
+                 aut: Automaton | None = None, fair: bool = False) -> None:
         self.mission = mission
         self.formula = formula
+        self.fair = fair  # judged on fair runs: the checks of a fairness ranking
         self.aut = aut if aut is not None else translate(ltl.Not(formula))
         self.rel = TransitionRelation(mission)
         self.sem = Semantics(mission)
@@ -232,8 +240,16 @@ class PropertyCertificates:
 
     # ------------------------------------------------------------ checks
 
+    def enabled(self, row: int, helpful: str) -> str:
+        """The current state is at ``row``, the level's helpful row, and its Success is
+        possible there (an ok move exists: ``|possible k|`` of its ok effect)."""
+        if not any(mv.outcome is Outcome.OK for mv in self.rel.moves.get(row, ())):
+            return "false"
+        return conj([f"(= {helpful} {row})", self.rel.can_name(row, Outcome.OK)])
+
     def _target(self, s: Triple, t: Triple, claims: Mapping[Triple, Claim], retry: bool,
-                nxt: bool, spent: Mapping[int, str]) -> str:
+                nxt: bool, spent: Mapping[int, str], ok: bool = False) -> str:
+        """What the move from ``s`` to ``t`` owes (``ok``: it is a Success of ``s``'s row)."""
         if t not in claims:
             return "false"
         inv = self.call("pinv", t, nxt, spent)
@@ -244,9 +260,21 @@ class PropertyCertificates:
         ks, kt = self.call("pacc", s, False, now), self.call("pacc", t, nxt, spent)
         sets = [k for k, acc in enumerate(self.aut.accepting) if t[2] in acc]
         inside = disj([f"(= {ks} {k})" for k in sets])
-        avoid = conj([f"(= {rt} {rs})", f"(= {kt} {ks})", f"(<= 0 {ks})",
-                      f"(< {ks} {len(self.aut.accepting)})", f"(not {inside})"])
-        return conj([inv, f"(<= {rt} |prank-max|)", disj([f"(> {rt} {rs})", avoid])])
+        avoid = [f"(= {rt} {rs})", f"(= {kt} {ks})", f"(<= 0 {ks})",
+                 f"(< {ks} {len(self.aut.accepting)})", f"(not {inside})"]
+        if not self.fair:
+            return conj([inv, f"(<= {rt} |prank-max|)", disj([f"(> {rt} {rs})", conj(avoid)])])
+        # a fairness ranking: a level (a rank) either avoids acceptance set acc (helpful row
+        # negative) or never takes a Success of its helpful row h, and its distance falls on
+        # every move but from a state where h's Success is possible
+        fs, ft = self.call("pfair", s, False, now), self.call("pfair", t, nxt, spent)
+        ds, dt = self.call("pdist", s, False, now), self.call("pdist", t, nxt, spent)
+        level = [f"(= {rt} {rs})", f"(= {ft} {fs})"]
+        helped = level + [f"(<= 0 {fs})", f"(not (= {fs} {s[0]}))" if ok else "true",
+                          disj([self.enabled(s[0], fs), f"(< {dt} {ds})"]), f"(<= 0 {dt})"]
+        return conj([inv, f"(<= {rt} |prank-max|)",
+                     disj([f"(> {rt} {rs})", conj(avoid + [f"(< {fs} 0)", f"(= {ft} {fs})"]),
+                           conj(helped)])])
 
     def _steps(self, s: Triple, claims: Mapping[Triple, Claim]) -> list[str]:
         """The negated conditions of every transition out of triple ``s``."""
@@ -273,7 +301,7 @@ class PropertyCertificates:
                 if lits == "false":
                     continue
                 there = self._target(s, (mv.target, o2, n2), claims, mv.budget == "retry",
-                                     True, after)
+                                     True, after, mv.outcome is Outcome.OK)
                 found.append(conj([here, mv.name, lits, f"(not {there})"]))
         return found
 
@@ -300,6 +328,11 @@ class PropertyCertificates:
             out.append(f"{_PINV}{t[0]} {t[1]} {t[2]}| ({p}) Bool {c.inv})")
             out.append(f"{_PRANK}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.rank})")
             out.append(f"{_PACC}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.acc})")
+            if self.fair:
+                if not c.fair or not c.dist:
+                    raise ValueError(f"a fair-run claim without pfair/pdist: {t}")
+                out.append(f"{_PFAIR}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.fair})")
+                out.append(f"{_PDIST}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.dist})")
         return out
 
     def chunks(self, claims: Mapping[Triple, Claim], rmax: int
@@ -391,14 +424,15 @@ def _render_free(free: set[str]) -> str:
 
 
 def certify(product: Product, formula: ltl.Formula, deadline: float | None = None,
-            cubes: dict[tuple[object, ...], str] | None = None
+            cubes: dict[tuple[object, ...], str] | None = None, fair: bool = False
             ) -> tuple[Certificate | None, str]:
     """The certificate of an empty product (None with why when the claims cannot be stated,
     or when ``deadline``, a ``time.perf_counter()`` reading, passes while it is built).
     ``cubes``: merged-cube formulas already written for this mission (a cache the caller
-    shares between the obligations of one mission: their triples often reach the same sets)."""
+    shares between the obligations of one mission: their triples often reach the same sets).
+    ``fair``: the product has no *fair* accepting run; the certificate is a fairness ranking."""
     try:
-        pc = PropertyCertificates(product.mission, formula, product.aut)
+        pc = PropertyCertificates(product.mission, formula, product.aut, fair=fair)
         pc.deadline = deadline
         if cubes is not None:
             pc.cubes = cubes
@@ -407,10 +441,14 @@ def certify(product: Product, formula: ltl.Formula, deadline: float | None = Non
     except ValueError as exc:
         return None, str(exc)
     n = len(product.pairs)
+    how = ("retries are finitely many; otherwise the rank never falls and a run that keeps it "
+           "avoids acceptance set acc")
+    if fair:
+        how += (", or (a level with a helpful row h) never takes h's Success and comes back to "
+                "a state where it is possible: an unfair run")
     return Certificate(KIND, scripts, (
         f"{n} product states claimed by {len(claims)} (row, outcome, node) invariants",
-        "retries are finitely many; otherwise the rank never falls and a run that keeps it "
-        "avoids acceptance set acc")), ""
+        how)), ""
 
 
 def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Claim], int]:
@@ -441,6 +479,8 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
     rank_of: list[int] = [0] * len(triple)
     linear: dict[Triple, tuple[str, int]] = {}
     acc_of: list[int] = [0] * len(triple)
+    helpful: list[int] = [-1] * len(triple)  # a fair-run level's helpful row (-1: it avoids)
+    dist: list[int] = [0] * len(triple)
     base = 0
     for comp in comps:
         cyclic = len(comp) > 1 or comp[0] in tsucc[comp[0]]
@@ -468,8 +508,18 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
             cyc = len(sub) > 1 or sub[0] in succ[sub[0]]
             k = _avoided(product, {product.pairs[i][1] for i in sub}) if cyc else 0
             if k is None:
-                raise ValueError("a budget-free cycle of the product meets every acceptance "
-                                 "set (the product is not empty)")
+                got_fair = _fair_level(product, frozenset(sub), succ) if pc.fair else None
+                if got_fair is None:
+                    raise ValueError(
+                        "a budget-free cycle of the product meets every acceptance set and "
+                        "no single row's fairness breaks it (a nested fairness ranking is not "
+                        "written)" if pc.fair else "a budget-free cycle of the product meets "
+                        "every acceptance set (the product is not empty)")
+                h, far = got_fair
+                for i in sub:
+                    rank_of[i], helpful[i], dist[i] = base, h, far[i]
+                base += 1
+                continue
             for i in sub:
                 rank_of[i], acc_of[i] = base, k
             base += 1
@@ -480,11 +530,15 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
         doms = domains + [range(0, (pc.mission.row(b).retries or 0) + 1)
                           for b in pc.carried[t[0]]]
         inv = _cubes(pc, t[0], [point[i] for i in ids], doms)
+        fair = dist_term = ""
+        if pc.fair:
+            fair = _valued(pc, t[0], ids, point, helpful, doms)
+            dist_term = _valued(pc, t[0], ids, point, dist, doms)
         if t in linear:
-            claims[t] = Claim(inv, linear[t][0], str(linear[t][1]))
+            claims[t] = Claim(inv, linear[t][0], str(linear[t][1]), fair, dist_term)
             continue
         claims[t] = Claim(inv, _valued(pc, t[0], ids, point, rank_of, doms),
-                          _valued(pc, t[0], ids, point, acc_of, doms))
+                          _valued(pc, t[0], ids, point, acc_of, doms), fair, dist_term)
     return claims, max(base - 1, 0)
 
 
@@ -530,6 +584,59 @@ def _linear(pc: PropertyCertificates, product: Product, comp: Sequence[Triple],
                 terms = {t: f"(+ {base + pos[t]} (* {width} {d}))" for t in comp}
                 return terms, accs, width * (hi - lo + 1)
     return None
+
+
+def _fair_level(product: Product, sub: frozenset[int], succ: Mapping[int, Sequence[int]]
+                ) -> tuple[int, dict[int, int]] | None:
+    """A helpful row ``h`` for a budget-free SCC ``sub`` of product states that meets every
+    acceptance set, and each state's distance: a row entered in ``sub`` where its Success is
+    possible (``E``, its enabled states) with no Success inside ``sub``, such that ``sub``
+    without ``E`` has no cycle; the distance is the longest path to ``E`` (0 on ``E``).
+    A run that stays in ``sub`` then visits ``E`` forever and never succeeds there: it is
+    unfair. None when no row does (the Streett refinement needs more than one round)."""
+    g = product.graph
+    enabled: dict[int, set[int]] = {}
+    succeeded: set[int] = set()
+    for i in sub:
+        s = product.pairs[i][0]
+        row = g.labels[s][0].row
+        if g.ok_possible[s]:
+            enabled.setdefault(row, set()).add(i)
+        if any(o is Outcome.OK and j in sub for j, o in product.succ[i]):
+            succeeded.add(row)
+    for h in sorted(set(enabled) - succeeded):
+        far = _longest(sub, enabled[h], succ)
+        if far is not None:
+            return h, far
+    return None
+
+
+def _longest(sub: frozenset[int], goal: set[int], succ: Mapping[int, Sequence[int]]
+             ) -> dict[int, int] | None:
+    """Per state of ``sub``: 0 on ``goal``, else 1 + the most of its successors in ``sub``
+    (0 without any); None when ``sub`` without ``goal`` has a cycle."""
+    far: dict[int, int] = {i: 0 for i in goal}
+    active: set[int] = set()
+    for root in sorted(sub - goal):
+        if root in far:
+            continue
+        work = [(root, iter([j for j in succ[root] if j in sub]))]
+        active.add(root)
+        while work:
+            i, kids = work[-1]
+            nxt = next(kids, None)
+            if nxt is None:
+                work.pop()
+                active.discard(i)
+                far[i] = max((far[j] + 1 for j in succ[i] if j in sub), default=0)
+                continue
+            if nxt in far:
+                continue
+            if nxt in active:
+                return None
+            active.add(nxt)
+            work.append((nxt, iter([j for j in succ[nxt] if j in sub])))
+    return far
 
 
 def _retry(product: Product, i: int, outcome: Outcome | None) -> bool:
@@ -590,11 +697,11 @@ def _valued(pc: PropertyCertificates, row: int, ids: Sequence[int],
     for i in ids:
         by.setdefault(value[i], []).append(point[i])
     if len(by) == 1:
-        return str(next(iter(by)))
+        return _int(next(iter(by)))
     keys = sorted(by)
-    term = str(keys[-1])
+    term = _int(keys[-1])
     for k in reversed(keys[:-1]):
-        term = f"(ite {_cubes(pc, row, by[k], doms)} {k} {term})"
+        term = f"(ite {_cubes(pc, row, by[k], doms)} {_int(k)} {term})"
     return term
 
 
@@ -613,7 +720,8 @@ def read_claims(text: str) -> tuple[dict[Triple, Claim], int] | None:
                 return None
             rmax = int(body)
             continue
-        for prefix, key in ((_PINV, "inv"), (_PRANK, "rank"), (_PACC, "acc")):
+        for prefix, key in ((_PINV, "inv"), (_PRANK, "rank"), (_PACC, "acc"),
+                            (_PFAIR, "fair"), (_PDIST, "dist")):
             if not line.startswith(prefix):
                 continue
             m = _HEAD.match(line[len(prefix):])
@@ -625,9 +733,12 @@ def read_claims(text: str) -> tuple[dict[Triple, Claim], int] | None:
                 return None
     claims = {}
     for t, got in parts.items():
-        if set(got) != {"inv", "rank", "acc"} or t[1] not in OUTCOME_VALUES:
+        if set(got) - {"fair", "dist"} != {"inv", "rank", "acc"} or t[1] not in OUTCOME_VALUES:
             return None
-        claims[t] = Claim(got["inv"], got["rank"], got["acc"])
+        if ("fair" in got) != ("dist" in got):
+            return None
+        claims[t] = Claim(got["inv"], got["rank"], got["acc"], got.get("fair", ""),
+                          got.get("dist", ""))
     if rmax is None:
         return None
     return claims, rmax
@@ -639,9 +750,9 @@ def read_claims(text: str) -> tuple[dict[Triple, Claim], int] | None:
 def _pc_for(mission: Mission, obligation: str) -> PropertyCertificates | None:
     from proofs.property_check import obligations
 
-    for ob in obligations(mission):  # a fair one's certificate is its all-runs argument
+    for ob in obligations(mission):  # a fair one's certificate is a fairness ranking
         if ob.name == obligation:
-            return PropertyCertificates(mission, ob.formula)
+            return PropertyCertificates(mission, ob.formula, fair=ob.fair)
     return None
 
 

@@ -33,10 +33,18 @@ from spec.model import Mission, Outcome, RowKind
 from spec.properties import OUTCOME_VALUES, Property
 from spec.semantics import Semantics
 
-__all__ = ["GIVEUP_OBLIGATION", "Obligation", "check_properties", "giveup_formula",
-           "obligations", "product_trace"]
+__all__ = ["GIVEUP_OBLIGATION", "RECHECKED", "Obligation", "certified", "check_properties",
+           "giveup_formula", "obligations", "product_trace"]
 
 GIVEUP_OBLIGATION = "giveup"
+#: What :func:`proofs.check.check` adds to the message once the certificate re-checked.
+RECHECKED = "; certificate re-checked by a fresh z3 solver"
+
+
+def certified(checks: int, fair: bool) -> str:
+    """The message's part about a certificate built but not yet re-checked."""
+    kind = "a fairness ranking" if fair else "a ranking"
+    return f"certificate built: {kind} in {checks} checks over the transition relation"
 
 
 @dataclass(frozen=True, slots=True)
@@ -141,9 +149,10 @@ def check_properties(mission: Mission, *, engine: str, timeout: float | None = N
                      ) -> tuple[Verdict, ...]:
     """One verdict per temporal obligation of ``mission`` (none when it states none).
 
-    With the z3 engine (and ``validate``) a PROVED verdict on all runs carries a certificate
-    that does not enumerate the product (:mod:`proofs.property_certificates`), which
-    :func:`proofs.check.check` re-checks in a fresh solver; fair-run verdicts have none.
+    With the z3 engine (and ``validate``) a PROVED verdict carries a certificate that does
+    not enumerate the product (:mod:`proofs.property_certificates`; on fair runs a fairness
+    ranking), which :func:`proofs.check.check` re-checks in a fresh solver (and only then
+    does the message say so: :data:`RECHECKED`).
     """
     obs = obligations(mission)
     if not obs:
@@ -215,13 +224,8 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
         return Verdict(ob.name, Status.PROVED, message, ob.loc, engine,
                        time.perf_counter() - t0, warnings=warnings)
     cert, why = None, "not asked for"
-    # a fair verdict is certified when the formula holds on all runs (fair runs are some of
-    # them); one that needs fairness has no certificate (a Streett argument, not written)
-    all_runs = not ob.fair or product.accepting_cycle(fair=False) is None
-    if validate and not all_runs:
-        why = "it holds on fair runs only"
-    elif validate:
-        cert, why = certify(product, ob.formula, deadline, cubes)
+    if validate:  # a fair-run obligation's certificate is a fairness ranking
+        cert, why = certify(product, ob.formula, deadline, cubes, fair=ob.fair)
         if cert is None and deadline is not None and time.perf_counter() > deadline:
             return Verdict(ob.name, Status.UNKNOWN, f"{message}; but the timeout ran out while "
                            "its certificate was being built, so it is not reported as proved",
@@ -229,8 +233,7 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
     if cert is None:
         message += f"; proved by the explicit product search, no certificate ({why})"
     else:
-        message += "; certificate re-checked by a fresh z3 solver" + (
-            " (it holds on all runs, so on fair runs)" if ob.fair else "")
+        message += "; " + certified(len(cert.smtlib), ob.fair)
     return Verdict(ob.name, Status.PROVED, message, ob.loc, engine, time.perf_counter() - t0,
                    certificate=cert, warnings=warnings)
 

@@ -23,7 +23,7 @@ from proofs.property_check import check_properties, obligations
 from proofs.verdict import Certificate, CheckReport, Status, Verdict
 from spec.loader import load_mission_text
 from spec.model import Mission
-from tests.unit.property_helpers import BOOK, FAIR_ROW, RESPONSE, book_text_with, table1_with
+from tests.unit.property_helpers import BOOK, RESPONSE, book_text_with, table1_with
 
 ROOT = Path(__file__).resolve().parents[2]
 EVERY_RUN_ENDS = "existence(primitive == GOAL or primitive == GIVEUP)"
@@ -63,7 +63,8 @@ def response() -> tuple[Mission, Verdict]:
 def test_a_large_product_is_certified_without_enumerating_it(
         response: tuple[Mission, Verdict]) -> None:
     m, v = response
-    assert v.status is Status.PROVED and "certificate re-checked" in v.message, v.message
+    assert v.status is Status.PROVED and "certificate built" in v.message, v.message
+    assert "re-checked" not in v.message  # check_properties builds it; proofs.check re-checks
     assert v.certificate is not None and v.certificate.kind == KIND
     assert recheck(v.certificate)
     claims, _ = _claims(v.certificate)
@@ -142,7 +143,7 @@ def test_a_certificate_that_does_not_recheck_is_not_reported_proved(
 
 
     def planted(product: object, formula: object, deadline: float | None = None,
-                cubes: object = None) -> tuple[Certificate | None, str]:
+                cubes: object = None, fair: bool = False) -> tuple[Certificate | None, str]:
         cert, why = real(product, formula, deadline)  # type: ignore[arg-type]
         assert cert is not None, why
         claims, rmax = _claims(cert)
@@ -158,6 +159,7 @@ def test_a_certificate_that_does_not_recheck_is_not_reported_proved(
     monkeypatch.setattr(pc_module, "certify", planted)
     v = verdict()
     assert v.status is Status.UNKNOWN and "did not re-check" in v.message, v.message
+    assert "certificate re-checked" not in v.message  # the message follows the re-check
 
 
 TINY = """mission: tiny
@@ -214,21 +216,19 @@ def test_a_cycle_no_single_variable_ranks_is_ranked_state_by_state() -> None:
     assert not recheck(_scripts(m, flat, rmax))
 
 
-def test_a_fair_verdict_is_certified_when_it_holds_on_all_runs() -> None:
-    """Fair runs are some of all runs: a property that holds on all runs carries the all-runs
-    certificate also when it is judged on fair runs; one that needs fairness carries none and
-    says so (control)."""
+def test_a_fair_verdict_that_holds_on_all_runs_needs_no_helpful_row() -> None:
+    """Fair runs are some of all runs: a fair-run property that holds on all runs gets a
+    fairness ranking whose every level avoids an acceptance set (helpful row -1 throughout);
+    tests/unit/test_fair_certificates.py has the ones that need fairness."""
     fair = TINY.replace("  p: always (spent(1) <= 2 and (primitive == GOAL implies at == shelf))",
                         "  p: {formula: 'eventually (primitive == GOAL or primitive == GIVEUP)', "
                         "fair: true}")
     m = load_mission_text(fair.replace("RETRIES", "2"), "tiny_fair.yaml")
     v = _one(m)
     assert v.status is Status.PROVED and v.certificate is not None, v.message
-    assert "so on fair runs" in v.message and recheck(v.certificate)
-    only_fair = load_mission_text(FAIR_ROW.replace("POST", "x"), "fair_row.yaml")
-    (c,) = check_properties(only_fair, engine="z3")
-    assert c.status is Status.PROVED and c.certificate is None
-    assert "no certificate (it holds on fair runs only)" in c.message, c.message
+    assert "a fairness ranking" in v.message and recheck(v.certificate)
+    claims, _ = _claims(v.certificate)
+    assert claims and all(c.fair == "(- 1)" for c in claims.values())
 
 
 def test_the_timeout_covers_building_the_certificate() -> None:
