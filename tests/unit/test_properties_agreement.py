@@ -1,7 +1,9 @@
 """Agreement on temporal properties (issue 14): the z3 engine (product search + certificate
 re-checked by a fresh z3 solver), the explicit engine and SPIN (``ltl`` claims of
 the Promela export) give the same verdict on random mission x random formula pairs and on
-every shipped property. Default tier: 40 pairs, no SPIN; slow tier: 300 pairs with SPIN."""
+every shipped property. Default tier: 40 pairs, no SPIN, and fixed fair-only pairs (judged on
+fair runs, their certificates fairness rankings); slow tier: 300 pairs with SPIN
+(tests/unit/test_fair_certificates.py: 300 random pairs on fair runs)."""
 
 from __future__ import annotations
 
@@ -20,8 +22,16 @@ from proofs.property_check import check_properties
 from proofs.property_spin import spin_properties
 from proofs.traces import replay
 from proofs.verdict import Status
+from spec.loader import load_mission_text
 from spec.model import Mission
-from tests.unit.property_helpers import RESPONSE, book, formulas, table1_with, with_property
+from tests.unit.property_helpers import (
+    FAIR_ROW,
+    RESPONSE,
+    book,
+    formulas,
+    table1_with,
+    with_property,
+)
 
 _SETTINGS = dict(deadline=None, derandomize=True,
                  suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
@@ -56,6 +66,34 @@ def test_both_verdicts_occur_among_fixed_pairs() -> None:
     t1 = table1_with({"r": RESPONSE, "a": "absence(primitive == SEARCH and holding)"})
     got = {_engines_agree(with_property(t1, p.text)) for p in t1.properties}
     assert got == {Status.PROVED, Status.REFUTED}
+
+
+#: Rows 1 and 2 fail to each other forever (an unfair loop: row 2's Success is always possible)
+PING = """mission: ping
+vars:
+  x: {type: bool, init: false}
+rows:
+  - {id: 0, primitive: START, ok: 1}
+  - {id: 1, primitive: MOVE_TO, param: A, post: x, ok: 2, fail: 2}
+  - {id: 2, primitive: SEARCH, param: B, ok: 3, fail: 1}
+  - {id: 3, primitive: GOAL}
+  - {id: 4, primitive: GIVEUP}
+"""
+FAIR_ONLY = [(FAIR_ROW.replace("POST", "x").split("properties:")[0],
+              "eventually (primitive == GOAL or primitive == GIVEUP)"),
+             (FAIR_ROW.replace("POST", "x").split("properties:")[0],
+              "response(outcome == fail, outcome == ok or primitive == GIVEUP)"),
+             (PING, "eventually (primitive == GOAL or primitive == GIVEUP)"),
+             (PING, "always (row == 2 implies eventually (row == 3 or primitive == GIVEUP))")]
+
+
+def test_engines_agree_on_fair_only_pairs() -> None:
+    """Properties that hold on fair runs only: both engines PROVE them on fair runs (the
+    z3 engine's certificate, a fairness ranking, re-checked) and refute them on all runs."""
+    for text, formula in FAIR_ONLY:
+        m = load_mission_text(text, "fair_only.yaml")
+        assert _engines_agree(with_property(m, formula, fair=True)) is Status.PROVED, formula
+        assert _engines_agree(with_property(m, formula)) is Status.REFUTED, formula
 
 
 def _spin_batch(pairs: list[Mission], workdir: Path) -> int:
