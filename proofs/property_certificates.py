@@ -84,7 +84,9 @@ _PINV = "(define-fun |pinv "
 _PRANK = "(define-fun |prank "
 _PACC = "(define-fun |pacc "
 _PFAIR = "(define-fun |pfair "
-_PDIST = "(define-fun |pdist "
+#: any claim's head: its kind (``pinv``, ``prank``, ``pacc``, ``pfair``; ``prank<j>`` and
+#: ``pfair<j>`` for a fairness ranking's inner level j >= 1)
+_ANY = re.compile(r"\(define-fun \|(pinv|pacc|prank|pfair)([1-9][0-9]*)? ")
 _PMAX = "(define-fun |prank-max| () Int "
 _HEAD = re.compile(r"(\d+) (none|ok|fail|giveup) (\d+)\| \((.*?)\) (Bool|Int) (.*)\)$")
 
@@ -93,14 +95,14 @@ _HEAD = re.compile(r"(\d+) (none|ok|fail|giveup) (\d+)\| \((.*?)\) (Bool|Int) (.
 class Claim:
     """One triple's claims: its invariant (Bool term), rank and acceptance index (Int terms);
     for a fair-run obligation also its level's helpful row (``fair``: a row id, or negative
-    for a level that avoids acceptance set ``acc``) and its distance to that row's enabled
-    states (``dist``), both Int terms (empty for an all-runs obligation)."""
+    for a level that avoids acceptance set ``acc``; empty for an all-runs obligation) and
+    ``inner``: the (rank, helpful row) of each inner level 1, 2, ... (Int terms)."""
 
     inv: str
     rank: str
     acc: str
     fair: str = ""
-    dist: str = ""
+    inner: tuple[tuple[str, str], ...] = ()
 
 
 def _name(kind: str, t: Triple) -> str:
@@ -134,6 +136,7 @@ class PropertyCertificates:
         self.mission = mission
         self.formula = formula
         self.fair = fair  # judged on fair runs: the checks of a fairness ranking
+        self.depth = 0  # its inner levels (set from the claims: every triple states as many)
         self.aut = aut if aut is not None else translate(ltl.Not(formula))
         self.rel = TransitionRelation(mission)
         self.sem = Semantics(mission)
@@ -264,17 +267,24 @@ class PropertyCertificates:
                  f"(< {ks} {len(self.aut.accepting)})", f"(not {inside})"]
         if not self.fair:
             return conj([inv, f"(<= {rt} |prank-max|)", disj([f"(> {rt} {rs})", conj(avoid)])])
-        # a fairness ranking: a level (a rank) either avoids acceptance set acc (helpful row
-        # negative) or never takes a Success of its helpful row h, and its distance falls on
-        # every move but from a state where h's Success is possible
-        fs, ft = self.call("pfair", s, False, now), self.call("pfair", t, nxt, spent)
-        ds, dt = self.call("pdist", s, False, now), self.call("pdist", t, nxt, spent)
-        level = [f"(= {rt} {rs})", f"(= {ft} {fs})"]
-        helped = level + [f"(<= 0 {fs})", f"(not (= {fs} {s[0]}))" if ok else "true",
-                          disj([self.enabled(s[0], fs), f"(< {dt} {ds})"]), f"(<= 0 {dt})"]
-        return conj([inv, f"(<= {rt} |prank-max|)",
-                     disj([f"(> {rt} {rs})", conj(avoid + [f"(< {fs} 0)", f"(= {ft} {fs})"]),
-                           conj(helped)])])
+        # a fairness ranking (docs/checker.md): at each level j a move raises rank j, or
+        # keeps it and the helpful row h_j, and then either avoids acceptance set acc
+        # (h_j negative) or takes no Success of h_j and starts where h_j's Success is
+        # possible or satisfies level j + 1 (none past the last level)
+        def level(j: int) -> str:
+            if j > self.depth:
+                return "false"
+            rank, help_ = ("prank", "pfair") if j == 0 else (f"prank{j}", f"pfair{j}")
+            r0, r1 = self.call(rank, s, False, now), self.call(rank, t, nxt, spent)
+            h0, h1 = self.call(help_, s, False, now), self.call(help_, t, nxt, spent)
+            keep = [f"(= {r1} {r0})", f"(= {h1} {h0})"]
+            shun = keep + [f"(< {h0} 0)"] + avoid[1:]
+            helped = keep + [f"(<= 0 {h0})", f"(not (= {h0} {s[0]}))" if ok else "true",
+                             disj([self.enabled(s[0], h0), level(j + 1)])]
+            return conj([f"(<= {r1} |prank-max|)",
+                         disj([f"(> {r1} {r0})", conj(shun), conj(helped)])])
+
+        return conj([inv, level(0)])
 
     def _steps(self, s: Triple, claims: Mapping[Triple, Claim]) -> list[str]:
         """The negated conditions of every transition out of triple ``s``."""
@@ -329,16 +339,24 @@ class PropertyCertificates:
             out.append(f"{_PRANK}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.rank})")
             out.append(f"{_PACC}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.acc})")
             if self.fair:
-                if not c.fair or not c.dist:
-                    raise ValueError(f"a fair-run claim without pfair/pdist: {t}")
                 out.append(f"{_PFAIR}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.fair})")
-                out.append(f"{_PDIST}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.dist})")
+                for j, (rank, help_) in enumerate(c.inner, 1):
+                    out.append(f"(define-fun |prank{j} {t[0]} {t[1]} {t[2]}| ({p}) Int {rank})")
+                    out.append(f"(define-fun |pfair{j} {t[0]} {t[1]} {t[2]}| ({p}) Int {help_})")
         return out
 
     def chunks(self, claims: Mapping[Triple, Claim], rmax: int
                ) -> list[tuple[str, list[str], list[tuple[str, str]]]]:
         """``(title, definitions, [(label, negated formula)])`` per chunk, in file order."""
         out: list[tuple[str, list[str], list[tuple[str, str]]]] = []
+        if self.fair:  # the checks' shape follows which claims are stated, never their text
+            depths = {len(c.inner) for c in claims.values()}
+            if any(not c.fair for c in claims.values()) or len(depths) > 1:
+                raise ValueError("fair-run claims with no pfair, or with different numbers "
+                                 "of inner levels")
+            self.depth = depths.pop() if depths else 0
+        elif any(c.fair or c.inner for c in claims.values()):
+            raise ValueError("a fairness ranking for an obligation judged on all runs")
         start = self.mission.start.id
         init = self._initiation(claims)
         firsts = sorted(t for t in claims if t[0] == start and t[1] == NONE)
@@ -480,7 +498,7 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
     linear: dict[Triple, tuple[str, int]] = {}
     acc_of: list[int] = [0] * len(triple)
     helpful: list[int] = [-1] * len(triple)  # a fair-run level's helpful row (-1: it avoids)
-    dist: list[int] = [0] * len(triple)
+    inner: list[list[tuple[int, int]]] = [[] for _ in triple]  # (rank, helpful) of levels 1..
     base = 0
     for comp in comps:
         cyclic = len(comp) > 1 or comp[0] in tsucc[comp[0]]
@@ -508,37 +526,44 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
             cyc = len(sub) > 1 or sub[0] in succ[sub[0]]
             k = _avoided(product, {product.pairs[i][1] for i in sub}) if cyc else 0
             if k is None:
-                got_fair = _fair_level(product, frozenset(sub), succ) if pc.fair else None
+                got_fair = _fair_levels(product, frozenset(sub), succ) if pc.fair else None
                 if got_fair is None:
                     raise ValueError(
                         "a budget-free cycle of the product meets every acceptance set and "
-                        "no single row's fairness breaks it (a nested fairness ranking is not "
-                        "written)" if pc.fair else "a budget-free cycle of the product meets "
+                        "no row's fairness breaks it" if pc.fair else "a budget-free cycle of the product meets "
                         "every acceptance set (the product is not empty)")
-                h, far = got_fair
+                h, deeper, accs = got_fair
                 for i in sub:
-                    rank_of[i], helpful[i], dist[i] = base, h, far[i]
+                    rank_of[i], helpful[i], inner[i] = base, h, deeper[i]
+                    acc_of[i] = accs.get(i, 0)
                 base += 1
                 continue
             for i in sub:
                 rank_of[i], acc_of[i] = base, k
             base += 1
     domains: list[Sequence[Value]] = [v.domain() for v in pc.mission.variables]
+    depth = max((len(x) for x in inner), default=0)
+    padded = [x + [(0, -1)] * (depth - len(x)) for x in inner]
+    columns = [([x[j][0] for x in padded], [x[j][1] for x in padded]) for j in range(depth)]
+    base = max([base] + [r + 1 for x in inner for r, _ in x])  # |prank-max| bounds them too
     claims: dict[Triple, Claim] = {}
     for t, ids in members.items():
         pc.watch()
         doms = domains + [range(0, (pc.mission.row(b).retries or 0) + 1)
                           for b in pc.carried[t[0]]]
         inv = _cubes(pc, t[0], [point[i] for i in ids], doms)
-        fair = dist_term = ""
+        fair = ""
+        levels: tuple[tuple[str, str], ...] = ()
         if pc.fair:
             fair = _valued(pc, t[0], ids, point, helpful, doms)
-            dist_term = _valued(pc, t[0], ids, point, dist, doms)
+            levels = tuple((_valued(pc, t[0], ids, point, ranks_j, doms),
+                            _valued(pc, t[0], ids, point, helps_j, doms))
+                           for ranks_j, helps_j in columns)
         if t in linear:
-            claims[t] = Claim(inv, linear[t][0], str(linear[t][1]), fair, dist_term)
+            claims[t] = Claim(inv, linear[t][0], str(linear[t][1]), fair, levels)
             continue
         claims[t] = Claim(inv, _valued(pc, t[0], ids, point, rank_of, doms),
-                          _valued(pc, t[0], ids, point, acc_of, doms), fair, dist_term)
+                          _valued(pc, t[0], ids, point, acc_of, doms), fair, levels)
     return claims, max(base - 1, 0)
 
 
@@ -586,14 +611,16 @@ def _linear(pc: PropertyCertificates, product: Product, comp: Sequence[Triple],
     return None
 
 
-def _fair_level(product: Product, sub: frozenset[int], succ: Mapping[int, Sequence[int]]
-                ) -> tuple[int, dict[int, int]] | None:
-    """A helpful row ``h`` for a budget-free SCC ``sub`` of product states that meets every
-    acceptance set, and each state's distance: a row entered in ``sub`` where its Success is
-    possible (``E``, its enabled states) with no Success inside ``sub``, such that ``sub``
-    without ``E`` has no cycle; the distance is the longest path to ``E`` (0 on ``E``).
-    A run that stays in ``sub`` then visits ``E`` forever and never succeeds there: it is
-    unfair. None when no row does (the Streett refinement needs more than one round)."""
+def _fair_levels(product: Product, sub: frozenset[int], succ: Mapping[int, Sequence[int]]
+                 ) -> tuple[int, dict[int, list[tuple[int, int]]], dict[int, int]] | None:
+    """A fairness ranking of a budget-free SCC ``sub`` of product states that meets every
+    acceptance set (the Streett refinement, one helpful row per round): a row ``h`` entered
+    in ``sub`` where its Success is possible (``E``, its enabled states) with no Success
+    inside ``sub``; without ``E`` the rest splits into SCCs, ranked in topological order on
+    the next level (``E`` above them all); each cyclic one avoids an acceptance set or is
+    ranked the same way, one level deeper. Returns ``h``, per state the (rank, helpful row)
+    of the deeper levels, and the avoided set of the states whose innermost level avoids one;
+    None when no choice of rows works (then the SCC has a fair accepting run)."""
     g = product.graph
     enabled: dict[int, set[int]] = {}
     succeeded: set[int] = set()
@@ -605,38 +632,28 @@ def _fair_level(product: Product, sub: frozenset[int], succ: Mapping[int, Sequen
         if any(o is Outcome.OK and j in sub for j, o in product.succ[i]):
             succeeded.add(row)
     for h in sorted(set(enabled) - succeeded):
-        far = _longest(sub, enabled[h], succ)
-        if far is not None:
-            return h, far
+        rest = sub - enabled[h]
+        rsucc = {i: [j for j in succ[i] if j in rest] for i in rest}
+        comps = list(reversed(strongly_connected(sorted(rest), rsucc)))
+        deeper: dict[int, list[tuple[int, int]]] = {i: [(len(comps), -1)] for i in enabled[h]}
+        accs: dict[int, int] = {}
+        for k, comp in enumerate(comps):
+            cyclic = len(comp) > 1 or comp[0] in rsucc[comp[0]]
+            avoid = _avoided(product, {product.pairs[i][1] for i in comp}) if cyclic else 0
+            if avoid is not None:
+                for i in comp:
+                    deeper[i], accs[i] = [(k, -1)], avoid
+                continue
+            got = _fair_levels(product, frozenset(comp), rsucc)
+            if got is None:
+                break
+            h2, below, inner_accs = got
+            for i in comp:
+                deeper[i] = [(k, h2)] + below[i]
+            accs.update(inner_accs)
+        else:
+            return h, deeper, accs
     return None
-
-
-def _longest(sub: frozenset[int], goal: set[int], succ: Mapping[int, Sequence[int]]
-             ) -> dict[int, int] | None:
-    """Per state of ``sub``: 0 on ``goal``, else 1 + the most of its successors in ``sub``
-    (0 without any); None when ``sub`` without ``goal`` has a cycle."""
-    far: dict[int, int] = {i: 0 for i in goal}
-    active: set[int] = set()
-    for root in sorted(sub - goal):
-        if root in far:
-            continue
-        work = [(root, iter([j for j in succ[root] if j in sub]))]
-        active.add(root)
-        while work:
-            i, kids = work[-1]
-            nxt = next(kids, None)
-            if nxt is None:
-                work.pop()
-                active.discard(i)
-                far[i] = max((far[j] + 1 for j in succ[i] if j in sub), default=0)
-                continue
-            if nxt in far:
-                continue
-            if nxt in active:
-                return None
-            active.add(nxt)
-            work.append((nxt, iter([j for j in succ[nxt] if j in sub])))
-    return far
 
 
 def _retry(product: Product, i: int, outcome: Outcome | None) -> bool:
@@ -720,25 +737,29 @@ def read_claims(text: str) -> tuple[dict[Triple, Claim], int] | None:
                 return None
             rmax = int(body)
             continue
-        for prefix, key in ((_PINV, "inv"), (_PRANK, "rank"), (_PACC, "acc"),
-                            (_PFAIR, "fair"), (_PDIST, "dist")):
-            if not line.startswith(prefix):
-                continue
-            m = _HEAD.match(line[len(prefix):])
-            if m is None or not claim_is_term(m.group(6)):
-                return None
-            t = (int(m.group(1)), m.group(2), int(m.group(3)))
-            got = parts.setdefault(t, {})
-            if got.setdefault(key, m.group(6)) != m.group(6):
-                return None
+        kind = _ANY.match(line)
+        if kind is None:
+            continue
+        m = _HEAD.match(line[kind.end():])
+        if m is None or not claim_is_term(m.group(6)):
+            return None
+        if (m.group(5) == "Bool") != (kind.group(1) == "pinv"):
+            return None
+        t = (int(m.group(1)), m.group(2), int(m.group(3)))
+        got = parts.setdefault(t, {})
+        key = kind.group(1) + (kind.group(2) or "")
+        if got.setdefault(key, m.group(6)) != m.group(6):
+            return None
     claims = {}
     for t, got in parts.items():
-        if set(got) - {"fair", "dist"} != {"inv", "rank", "acc"} or t[1] not in OUTCOME_VALUES:
+        depth = sum(1 for k in got if k.startswith("prank") and k != "prank")
+        inner = [f"{a}{j}" for j in range(1, depth + 1) for a in ("prank", "pfair")]
+        want = {"pinv", "prank", "pacc"} | ({"pfair"} if "pfair" in got else set()) | set(inner)
+        if set(got) != want or (inner and "pfair" not in got) or t[1] not in OUTCOME_VALUES:
             return None
-        if ("fair" in got) != ("dist" in got):
-            return None
-        claims[t] = Claim(got["inv"], got["rank"], got["acc"], got.get("fair", ""),
-                          got.get("dist", ""))
+        claims[t] = Claim(got["pinv"], got["prank"], got["pacc"], got.get("pfair", ""),
+                          tuple((got[f"prank{j}"], got[f"pfair{j}"])
+                                for j in range(1, depth + 1)))
     if rmax is None:
         return None
     return claims, rmax

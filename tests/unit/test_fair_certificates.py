@@ -1,9 +1,9 @@
 """Fairness rankings (issue 14, session 6): a temporal property that holds on fair runs only
 is PROVED with a certificate z3 and cvc5 re-check (``proofs/property_certificates.py``, the
-``pfair``/``pdist`` claims). Planted bugs with controls: the Success made impossible where the
+``pfair``/``prank<j>``/``pfair<j>`` claims). Planted bugs with controls: the Success made impossible where the
 cycle passes (a fair cycle: REFUTED, and the good claims do not re-check on the mutant),
 edited claims, a fair certificate around an all-runs obligation, and on disk an edited
-``pdist`` claim that ``aprim recheck``'s solvers reject. Slow tier: random fair-only pairs."""
+inner rank (``prank1``) that ``aprim recheck``'s solvers reject. Slow tier: random fair-only pairs."""
 
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ from proofs.traces import replay
 from proofs.verdict import Certificate, CheckReport, Status, Verdict
 from spec.loader import load_mission_text
 from spec.model import Mission
-from tests.unit.property_helpers import FAIR_ROW, formulas, table1_with, with_property
+from tests.unit.property_helpers import BOOK, FAIR_ROW, formulas, table1_with, with_property
 
 #: FAIR_ROW's loop 1 -fail-> 3 -> 1: with POST = x row 1's Success is possible on every
 #: return (the loop is unfair); with POST = not x row 3's ok makes it impossible (fair).
@@ -111,9 +111,9 @@ def test_edited_fairness_claims_are_rejected(good: tuple[Mission, Verdict]) -> N
     helped = [t for t, c in claims.items() if c.fair != "(- 1)"]
     assert helped
     edits = {
-        "no helpful row": {t: Claim(c.inv, c.rank, c.acc, "(- 1)", c.dist)
+        "no helpful row": {t: Claim(c.inv, c.rank, c.acc, "(- 1)", c.inner)
                            for t, c in claims.items()},
-        "flat distance": {t: Claim(c.inv, c.rank, c.acc, c.fair, "0")
+        "flat inner ranks": {t: Claim(c.inv, c.rank, c.acc, c.fair, tuple(("0", h) for _, h in c.inner))
                           for t, c in claims.items()},
         "an invariant dropped": {**claims, helped[0]: Claim("false", *_rest(claims[helped[0]]))},
     }
@@ -123,13 +123,13 @@ def test_edited_fairness_claims_are_rejected(good: tuple[Mission, Verdict]) -> N
     assert not recheck(_scripts(_mission(GOOD, fair=False), plain, rmax, fair=False))
 
 
-def _rest(c: Claim) -> tuple[str, str, str, str]:
-    return c.rank, c.acc, c.fair, c.dist
+def _rest(c: Claim) -> tuple[str, str, str, tuple[tuple[str, str], ...]]:
+    return c.rank, c.acc, c.fair, c.inner
 
 
 def test_recheck_on_disk_rejects_an_edited_distance(tmp_path: Path) -> None:
     """``check --out``'s stand-alone file of a fair-only property: ``aprim recheck``'s z3 and
-    cvc5 accept it; with one pdist claim edited the solvers reject it (not the regeneration:
+    cvc5 accept it; with one inner rank edited the solvers reject it (not the regeneration:
     the checks around the claims are the same)."""
     m = _mission(GOOD)
     out = tmp_path / "out"
@@ -142,7 +142,7 @@ def test_recheck_on_disk_rejects_an_edited_distance(tmp_path: Path) -> None:
     assert got.accepted and got.standalone == 1, got.problems
     file = out / "certificate-property_g.smt2"
     lines = file.read_text().splitlines()
-    head = next(ln for ln in lines if ln.startswith("(define-fun |pdist ")
+    head = next(ln for ln in lines if ln.startswith("(define-fun |prank1 ")
                 and not ln.endswith(" Int 0)")).split("| ", 1)[0]
     lines = [ln.split(" Int ", 1)[0] + " Int 0)" if ln.startswith(head + "|") else ln
              for ln in lines]  # every chunk states the claim: edit it everywhere
@@ -169,6 +169,29 @@ def test_table1_fair_verdicts_are_certified() -> None:
     assert got["property:resp"].status is Status.REFUTED
     v = got["property:safe"]
     assert v.status is Status.PROVED and v.certificate is not None and recheck(v.certificate)
+
+
+def test_a_nested_fairness_ranking_for_the_book_mission_without_budgets() -> None:
+    """The book mission with every budget removed (each Fail retried forever): every run
+    ends only on fair runs, and the Streett argument needs two rounds — PICK_OUT's Success
+    leaves the SCC of rows 2-4 (round one), then APPROACH's does (round two) — so some
+    claim's inner level has a helpful row of its own. Control: on all runs, REFUTED."""
+    text = re.sub(r", retries: \d+(, exhausted: \d+)?", "", BOOK.read_text())
+    text = text.split("\nproperties:")[0] + (
+        "\nproperties:\n  ends: {formula: '" + ENDS + "', fair: true}\n")
+    m = load_mission_text(text, "book_no_budgets.yaml")
+    (v,) = [x for x in check_properties(m, engine="z3") if x.obligation == "property:ends"]
+    assert v.status is Status.PROVED and v.certificate is not None, v.message
+    assert recheck(v.certificate)
+    claims, rmax = _claims(v.certificate)
+    assert any(h != "(- 1)" for c in claims.values() for _, h in c.inner)
+    no_inner_help = {t: Claim(c.inv, c.rank, c.acc, c.fair,
+                              tuple((r, "(- 1)") for r, _ in c.inner))
+                     for t, c in claims.items()}
+    assert not recheck(_scripts(m, no_inner_help, rmax))  # the second round is needed
+    (a,) = [x for x in check_properties(with_property(m, ENDS, name="all"), engine="explicit")
+            if x.obligation == "property:all"]
+    assert a.status is Status.REFUTED
 
 
 # ---------------------------------------------------------------- slow: random fair pairs
