@@ -529,13 +529,13 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
                 got_fair = _fair_levels(product, frozenset(sub), succ) if pc.fair else None
                 if got_fair is None:
                     raise ValueError(
-                        "a budget-free cycle of the product meets every acceptance set and "
-                        "no row's fairness breaks it" if pc.fair else "a budget-free cycle of the product meets "
-                        "every acceptance set (the product is not empty)")
-                h, deeper, accs = got_fair
+                        "a budget-free cycle of the product meets every acceptance set"
+                        + (" and no row's fairness breaks it" if pc.fair else
+                           " (the product is not empty)"))
+                h, deeper, shunned = got_fair
                 for i in sub:
                     rank_of[i], helpful[i], inner[i] = base, h, deeper[i]
-                    acc_of[i] = accs.get(i, 0)
+                    acc_of[i] = shunned.get(i, 0)
                 base += 1
                 continue
             for i in sub:
