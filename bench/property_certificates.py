@@ -7,14 +7,18 @@ file, as ``aprim recheck --solver cvc5`` runs it) take to re-check it. The basel
 in the same run, is the explicit engine's product search for the same obligations (the proof
 without a certificate; building the certificates is the z3 engine's time over it); the ratio printed is re-check time over search time.
 
-Missions: the shipped book mission (its nine obligations) and ``bench/check_scaling.py``'s
-seeded fetch-segment mission of about 100 rows (seed 107, 95 rows) with ``bench/properties.py``'s four properties.
-Run: ``python bench/property_certificates.py [--missions book 100] [--no-cvc5]``.
+Missions: the shipped book mission (its nine obligations), ``book-fair`` (the book mission
+with every budget removed, each Fail retried forever, and its eight properties judged on fair
+runs: the fairness rankings; the baseline is then the fair product search) and
+``bench/check_scaling.py``'s seeded fetch-segment mission of about 100 rows (seed 107, 95 rows)
+with ``bench/properties.py``'s four properties.
+Run: ``python bench/property_certificates.py [--missions book book-fair 100] [--no-cvc5]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 from pathlib import Path
@@ -39,13 +43,21 @@ from spec.model import Mission  # noqa: E402
 def _mission(name: str) -> Mission:
     if name == "book":
         return load_mission(ROOT / "spec/missions/book_fetch.yaml")
+    if name == "book-fair":
+        text = re.sub(r", retries: \d+(, exhausted: \d+)?", "",
+                      (ROOT / "spec/missions/book_fetch.yaml").read_text())
+        head, props = text.split("\nproperties:\n", 1)
+        fair = [f"  {m.group(1)}: {{formula: '{m.group(2)}', fair: true}}"
+                for m in re.finditer(r"^  (\w+): (.+)$", props, re.M)]
+        return load_mission_text(head + "\nproperties:\n" + "\n".join(fair) + "\n",
+                                 "book_fair.yaml")
     n = int(name)
     return load_mission_text(mission_text(n, 7 + n) + PROPERTIES, f"scaling_{n}.yaml")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--missions", nargs="+", default=["book", "100"])
+    ap.add_argument("--missions", nargs="+", default=["book", "book-fair", "100"])
     ap.add_argument("--no-cvc5", action="store_true")
     args = ap.parse_args()
     use_cvc5 = cvc5_available() and not args.no_cvc5
@@ -65,7 +77,7 @@ def main() -> None:
         for v in verdicts:
             c = v.certificate
             if v.status is not Status.PROVED or c is None:
-                why = "(fair runs: none)" if v.status is Status.PROVED else "(no proof)"
+                why = "(no certificate)" if v.status is Status.PROVED else "(no proof)"
                 print(f"{name:>8} {v.obligation:<34} {v.status.value} {why}")
                 continue
             states = v.message.split(" product states")[0].rsplit("(", 1)[1]
