@@ -32,6 +32,17 @@ from some point on, hence so is ``acc``, and every later state avoids acceptance
 no run is accepting, no run violates φ. A safety property needs no ranking at all: the
 invariant of every triple whose node reads a violation is ``false``.
 
+**Fair runs** (``fair: true``): a *fairness ranking*. Each triple also claims a helpful row
+per level, ``|pfair r o n|`` for level 0 and ``|prank<j> r o n|``/``|pfair<j> r o n|`` for the
+inner levels j = 1, 2, ... (every triple the same number: it and which triples have claims fix
+the checks). A non-retry move from row r meets level j when level j's rank rises; or it stays
+with the helpful row h, h < 0 and the avoid condition above; or it stays with h, h >= 0, the
+move is no Success of h, and either the state is at row h with h's Success possible
+(``|possible k|`` of its ok effect) or the move meets level j + 1 (nothing past the last).
+Every counterexample is then unfair: after its last retry each level settles; a settled
+h < 0 avoids an acceptance set, a settled h >= 0 never succeeds again and either visits h with
+its Success possible forever (unfair) or settles the next level (docs/properties.md).
+
 What is trusted: the transition relation's generator, this generator and the LTL translation
 (:mod:`proofs.ltl_automaton`, printed in the file's comments). Counterexamples are checked
 independently of all three (:mod:`proofs.ltl_lasso`).
