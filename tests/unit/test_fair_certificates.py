@@ -119,8 +119,16 @@ def test_edited_fairness_claims_are_rejected(good: tuple[Mission, Verdict]) -> N
     }
     for why, edited in edits.items():
         assert not recheck(_scripts(m, edited, rmax)), why
+    # the same invariants and ranks without the helpful rows do not prove all runs (the
+    # unfair loop is a real counterexample there) ...
     plain = {t: Claim(c.inv, c.rank, c.acc) for t, c in claims.items()}
     assert not recheck(_scripts(_mission(GOOD, fair=False), plain, rmax, fair=False))
+    # ... and a fairness ranking is never put around an all-runs obligation, nor all-runs
+    # claims around a fair one
+    with pytest.raises(ValueError, match="all runs"):
+        _scripts(_mission(GOOD, fair=False), claims, rmax, fair=False)
+    with pytest.raises(ValueError, match="no pfair"):
+        _scripts(m, plain, rmax)
 
 
 def _rest(c: Claim) -> tuple[str, str, str, tuple[tuple[str, str], ...]]:
