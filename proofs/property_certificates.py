@@ -52,7 +52,7 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from proofs.certificate_assembly import CHECK_MARK, CHUNK_MARK, claim_is_term
@@ -89,6 +89,9 @@ KIND = "ltl-invariant"
 TRIPLES_PER_CHECK = 24
 #: Check-sats per self-contained script (the in-process re-check) and per file chunk.
 CHECKS_PER_CHUNK = 8
+#: Inner levels of a fairness ranking at most (rounds of the Streett refinement written down;
+#: each adds a nested disjunction to every consecution check). Past it: no certificate.
+MAX_LEVELS = 32
 
 Triple = tuple[int, str, int]  # row, outcome that led into the state, automaton node
 _PINV = "(define-fun |pinv "
@@ -537,7 +540,8 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
             cyc = len(sub) > 1 or sub[0] in succ[sub[0]]
             k = _avoided(product, {product.pairs[i][1] for i in sub}) if cyc else 0
             if k is None:
-                got_fair = _fair_levels(product, frozenset(sub), succ) if pc.fair else None
+                got_fair = (_fair_levels(product, frozenset(sub), succ, pc.watch)
+                            if pc.fair else None)
                 if got_fair is None:
                     raise ValueError(
                         "a budget-free cycle of the product meets every acceptance set"
@@ -622,7 +626,8 @@ def _linear(pc: PropertyCertificates, product: Product, comp: Sequence[Triple],
     return None
 
 
-def _fair_levels(product: Product, sub: frozenset[int], succ: Mapping[int, Sequence[int]]
+def _fair_levels(product: Product, sub: frozenset[int], succ: Mapping[int, Sequence[int]],
+                 watch: Callable[[], None], depth: int = 0
                  ) -> tuple[int, dict[int, list[tuple[int, int]]], dict[int, int]] | None:
     """A fairness ranking of a budget-free SCC ``sub`` of product states that meets every
     acceptance set (the Streett refinement, one helpful row per round): a row ``h`` entered
@@ -631,7 +636,11 @@ def _fair_levels(product: Product, sub: frozenset[int], succ: Mapping[int, Seque
     the next level (``E`` above them all); each cyclic one avoids an acceptance set or is
     ranked the same way, one level deeper. Returns ``h``, per state the (rank, helpful row)
     of the deeper levels, and the avoided set of the states whose innermost level avoids one;
-    None when no choice of rows works (then the SCC has a fair accepting run)."""
+    None when no choice of rows works (then the SCC has a fair accepting run) or past
+    :data:`MAX_LEVELS`. ``watch`` raises past the deadline."""
+    if depth >= MAX_LEVELS:
+        return None
+    watch()
     g = product.graph
     enabled: dict[int, set[int]] = {}
     succeeded: set[int] = set()
@@ -655,7 +664,7 @@ def _fair_levels(product: Product, sub: frozenset[int], succ: Mapping[int, Seque
                 for i in comp:
                     deeper[i], accs[i] = [(k, -1)], avoid
                 continue
-            got = _fair_levels(product, frozenset(comp), rsucc)
+            got = _fair_levels(product, frozenset(comp), rsucc, watch, depth + 1)
             if got is None:
                 break
             h2, below, inner_accs = got
