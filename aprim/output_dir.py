@@ -166,19 +166,88 @@ def _write_manifest(tmp: Path) -> None:
     (tmp / MANIFEST).write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")
 
 
-def _merge_into(src: Path, dst: Path) -> None:
-    """Move every entry of ``src`` into ``dst``; a file replaces a same-named file only."""
+class _AppearedMeanwhile(Exception):
+    """A path that was free when checked is taken when aprim's file is moved there."""
+
+    def __init__(self, path: Path) -> None:
+        super().__init__(str(path))
+        self.path = path
+
+
+def _move_no_clobber(entry: Path, target: Path) -> None:
+    """Move the file ``entry`` to ``target`` only if nothing is there, in one step.
+
+    A hard link is made where nothing is (the kernel refuses an existing name: no window
+    between the check and the move), then the staged name is dropped. On a filesystem
+    without hard links, the narrow check-then-rename is the fallback.
+    """
+    try:
+        os.link(entry, target, follow_symlinks=False)
+    except FileExistsError:
+        raise _AppearedMeanwhile(target) from None
+    except OSError as exc:
+        if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.EXDEV, errno.EMLINK,
+                             errno.ENOSYS):
+            raise
+        if target.exists() or target.is_symlink():
+            raise _AppearedMeanwhile(target) from None
+        os.rename(entry, target)
+        return
+    entry.unlink()
+
+
+def _merge_into(src: Path, dst: Path, done: list[tuple[Path, Path | None]]) -> None:
+    """Move every entry of ``src`` into ``dst``, never replacing anything there.
+
+    ``done`` records each step (a moved file as ``(where, from)``, a made directory as
+    ``(where, None)``) so that :func:`_undo` can take them back if a name is found taken.
+    """
     for entry in sorted(src.iterdir()):
         target = dst / entry.name
         if entry.is_dir() and not entry.is_symlink():
-            if target.is_dir() and not target.is_symlink():
-                _merge_into(entry, target)
-                continue
-            if target.exists() or target.is_symlink():
-                raise SpecError(_ARGS, "--out", f"{target} is in the way (not a directory)")
-        elif target.is_dir() and not target.is_symlink():
+            if not (target.is_dir() and not target.is_symlink()):
+                if target.exists() or target.is_symlink():
+                    raise SpecError(_ARGS, "--out", f"{target} is in the way (not a directory)")
+                try:
+                    target.mkdir()
+                    done.append((target, None))
+                except FileExistsError:
+                    if not target.is_dir() or target.is_symlink():
+                        raise _AppearedMeanwhile(target) from None
+            _merge_into(entry, target, done)
+            continue
+        if target.is_dir() and not target.is_symlink():
             raise SpecError(_ARGS, "--out", f"{target} is a directory, aprim writes a file there")
-        os.replace(entry, target)
+        _move_no_clobber(entry, target)
+        done.append((target, entry))
+
+
+def _undo(done: list[tuple[Path, Path | None]]) -> None:
+    """Take back the moves of :func:`_merge_into`, latest first (best effort)."""
+    for where, source in reversed(done):
+        try:
+            if source is None:
+                where.rmdir()
+            else:
+                source.parent.mkdir(parents=True, exist_ok=True)
+                os.rename(where, source)
+        except OSError:
+            pass
+
+
+def _merge_all(tmp: Path, target: OutputTarget) -> None:
+    """Move the staged files into the existing directory; all of them or none."""
+    done: list[tuple[Path, Path | None]] = []
+    try:
+        _merge_into(tmp, target.path, done)
+    except BaseException as exc:
+        _undo(done)
+        if isinstance(exc, _AppearedMeanwhile):
+            raise SpecError(_ARGS, target.flag, f"{exc.path} appeared while aprim wrote "
+                            f"{target.given} and aprim did not write it; nothing was written "
+                            "(choose another directory)") from None
+        raise
+    shutil.rmtree(tmp, ignore_errors=True)
 
 
 def _first_clash(src: Path, dst: Path) -> Path | None:
@@ -211,8 +280,7 @@ def _publish(tmp: Path, target: OutputTarget) -> None:
                 continue
         if mode is OutputMode.EMPTY:
             _write_manifest(tmp)
-            _merge_into(tmp, path)
-            tmp.rmdir()
+            _merge_all(tmp, target)
             return
         if mode is OutputMode.MERGE:
             (tmp / MANIFEST).unlink(missing_ok=True)
@@ -227,8 +295,7 @@ def _publish(tmp: Path, target: OutputTarget) -> None:
                                     "directory")
                 raise SpecError(_ARGS, target.flag, f"{clash} is already there and aprim did "
                                 "not write it; nothing was written (choose another directory)")
-            _merge_into(tmp, path)
-            tmp.rmdir()
+            _merge_all(tmp, target)
             return
         # ours: set the old one aside under a fresh name, put ours in place, remove the old
         _write_manifest(tmp)

@@ -210,3 +210,46 @@ def test_a_file_output_that_turns_into_a_directory_names_the_users_path(tmp_path
     assert line.startswith(f"<arguments>: --junit: {tmp_path / 'junit.xml'}: cannot write")
     assert ".junit.xml." not in line  # not the temporary file's name
     assert sorted(p.name for p in tmp_path.iterdir()) == ["junit.xml"]
+
+
+def _file_appears_after(monkeypatch: pytest.MonkeyPatch, name: str, where: Path,
+                        step: str) -> None:
+    """Make a user's file appear right after aprim's step ``step`` of publishing (the window
+    between looking at the directory and moving files into it)."""
+    import aprim.output_dir as output_dir
+    real = getattr(output_dir, step)
+
+    def then_the_file_appears(*args: object) -> object:
+        result = real(*args)
+        (where / name).write_text("written meanwhile\n")
+        return result
+    monkeypatch.setattr(output_dir, step, then_the_file_appears)
+
+
+@pytest.mark.parametrize("force,step", [(True, "_first_clash"), (False, "_write_manifest")])
+def test_a_users_file_that_appears_while_publishing_is_never_replaced(
+        in_tmp: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str],
+        force: bool, step: str) -> None:
+    mine = in_tmp / "mine"
+    mine.mkdir()
+    if force:
+        (mine / "notes.txt").write_text("my notes\n")
+    _file_appears_after(monkeypatch, "report.json", mine, step)
+    assert _check("--out", "mine", *(["--force"] if force else [])) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "report.json appeared while" in err, err
+    assert (mine / "report.json").read_text() == "written meanwhile\n"
+    kept = ["notes.txt", "report.json"] if force else ["report.json"]
+    assert sorted(p.name for p in mine.iterdir()) == kept  # none of aprim's files stayed
+    assert [p.name for p in in_tmp.iterdir()] == ["mine"]  # no staging sibling left behind
+
+
+def test_control_a_file_of_another_name_appearing_meanwhile_is_kept_beside_ours(
+        in_tmp: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    mine = in_tmp / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("my notes\n")
+    _file_appears_after(monkeypatch, "other.txt", mine, "_first_clash")
+    assert _check("--out", "mine", "--force") == 0
+    assert (mine / "other.txt").read_text() == "written meanwhile\n"
+    assert (mine / "report.json").exists() and (mine / "notes.txt").exists()
