@@ -32,6 +32,7 @@ from pathlib import Path
 
 from spec.errors import Location, SpecError
 from spec.model import Mission, RowKind
+from spec.yaml_fields import as_map, scalar_float, scalar_str
 from spec.yaml_source import YMap, YNode, YScalar, YSeq, read_yaml_file
 
 __all__ = ["Binding", "ImplRef", "PredicateRef", "binding_path_for", "check_binding",
@@ -114,16 +115,11 @@ def _err(node: YNode | Location, path: str, message: str) -> SpecError:
     return SpecError(node if isinstance(node, Location) else node.loc, path, message)
 
 
-def _map(node: YNode, path: str) -> YMap:
-    if not isinstance(node, YMap):
-        raise _err(node, path, "expected a mapping")
-    return node
+_map = as_map  # (spec.yaml_fields: the one reader of every file's fields)
 
 
 def _text(node: YNode, path: str) -> str:
-    if not isinstance(node, YScalar) or not isinstance(node.value, str) or not node.value:
-        raise _err(node, path, "expected a name")
-    return node.value
+    return scalar_str(node, path, what="a name")
 
 
 def _predicate(node: YNode, path: str) -> PredicateRef:
@@ -189,10 +185,9 @@ def load_binding(path: str | Path) -> Binding:
         for k, v in cm.items:
             if k.value != "horizon":
                 raise _err(k, f"campaign.{k.value}", "unknown field (expected: horizon)")
-            if (not isinstance(v, YScalar) or isinstance(v.value, bool)
-                    or not isinstance(v.value, (int, float)) or not 0 < v.value <= 3600):
+            horizon = scalar_float(v, "campaign.horizon")
+            if not 0 < horizon <= 3600:
                 raise _err(v, "campaign.horizon", "expected seconds in (0, 3600]")
-            horizon = float(v.value)
     objects: list[tuple[str, str, str | None, Location]] = []
     ob = root.get("objects")
     if ob is not None:

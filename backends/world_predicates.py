@@ -47,6 +47,7 @@ from sim.world import World, desk_stand, dock_pose, shelf_inner_width, shelf_sta
 from spec.errors import SpecError
 from spec.expr import BoolType, EnumType, IntType, Value
 from spec.model import Variable
+from spec.yaml_fields import scalar_bool, scalar_str
 from spec.yaml_source import YMap, YNode, YScalar, YSeq
 
 __all__ = ["PREDICATES", "Reader", "WorldView", "compile_predicate", "world_places"]
@@ -135,17 +136,13 @@ class _Args:
             if default is None:
                 raise SpecError(self.ref.loc, f"{self.ref.path}.{key}", "missing argument")
             return default, None
-        if not isinstance(n, YScalar) or not isinstance(n.value, str):
-            raise SpecError(n.loc, f"{self.ref.path}.{key}", "expected a name")
-        return n.value, n
+        return scalar_str(n, f"{self.ref.path}.{key}", non_empty=False, what="a name"), n
 
     def flag(self, key: str, default: bool) -> bool:
         n = self.node(key)
         if n is None:
             return default
-        if not isinstance(n, YScalar) or not isinstance(n.value, bool):
-            raise SpecError(n.loc, f"{self.ref.path}.{key}", "expected true or false")
-        return n.value
+        return scalar_bool(n, f"{self.ref.path}.{key}")
 
 
 def _want(var: Variable, ref: PredicateRef, kind: str) -> None:
@@ -247,12 +244,11 @@ def _robot_place(ref: PredicateRef, var: Variable, world: World, tol: Tolerances
         names = v.items if isinstance(v, YSeq) else (v,)
         spots: list[_Place] = []
         for n in names:
-            if not isinstance(n, YScalar) or not isinstance(n.value, str):
-                raise SpecError(n.loc, path, "expected a place name")
-            if n.value not in known:
-                raise SpecError(n.loc, path, f"world {world.name} has no place '{n.value}' "
+            name = scalar_str(n, path, non_empty=False, what="a place name")
+            if name not in known:
+                raise SpecError(n.loc, path, f"world {world.name} has no place '{name}' "
                                 f"(it has: {', '.join(sorted(known))})")
-            spots.extend(known[n.value])
+            spots.extend(known[name])
         table.append((value, tuple(spots)))
 
     def read(robot: MujocoRobot) -> Value:

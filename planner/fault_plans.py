@@ -32,6 +32,7 @@ from typing import Any, Protocol, Union
 from spec.errors import Location, SpecError
 from spec.model import Mission, Outcome, OutcomeRates, Row, RowKind
 from spec.rates import Rates, read_outcome_rates
+from spec.yaml_fields import as_map, check_keys, scalar_bool, scalar_int
 from spec.yaml_source import YMap, YNode, YScalar, YSeq, parse_yaml, read_yaml_file
 
 __all__ = [
@@ -155,13 +156,7 @@ class _Reader:
         return SpecError(node.loc, self.f(field), message)
 
     def mapping(self, node: YNode, field: str, allowed: set[str]) -> YMap:
-        if not isinstance(node, YMap):
-            raise self.err(node, field, "expected a mapping")
-        for k, _ in node.items:
-            if k.value not in allowed:
-                raise SpecError(k.loc, self.f(f"{field}.{k.value}" if field else str(k.value)),
-                                f"unknown field (expected one of: {', '.join(sorted(allowed))})")
-        return node
+        return check_keys(as_map(node, self.f(field)), allowed, self.f(field))
 
     def outcomes(self, node: YNode, field: str) -> tuple[Outcome, ...]:
         if isinstance(node, YScalar) and isinstance(node.value, str):
@@ -193,9 +188,7 @@ class _Reader:
             cycle = True
             c = m.get("cycle")
             if c is not None:
-                if not isinstance(c, YScalar) or not isinstance(c.value, bool):
-                    raise self.err(c, "cycle", "expected true or false")
-                cycle = c.value
+                cycle = scalar_bool(c, self.f("cycle"))
             return Schedule(self.outcomes(o, "outcomes"), cycle)
         if kind == "rates":
             m = self.mapping(node, "", {"kind", "default", "primitives"})
@@ -204,9 +197,7 @@ class _Reader:
             prims: list[tuple[str, OutcomeRates]] = []
             p = m.get("primitives")
             if p is not None:
-                if not isinstance(p, YMap):
-                    raise self.err(p, "primitives", "expected a mapping")
-                for k, v in p.items:
+                for k, v in as_map(p, self.f("primitives")).items:
                     if self.known is not None and str(k.value) not in self.known:
                         raise SpecError(k.loc, self.f(f"primitives.{k.value}"),
                                         f"the mission runs no primitive {k.value!r} (it "
@@ -219,10 +210,7 @@ class _Reader:
             n = m.get("max_length")
             length = 6
             if n is not None:
-                if not isinstance(n, YScalar) or isinstance(n.value, bool) \
-                        or not isinstance(n.value, int) or not 1 <= n.value <= 10_000:
-                    raise self.err(n, "max_length", "expected an integer within 1..10000")
-                length = n.value
+                length = scalar_int(n, self.f("max_length"), 1, 10_000)
             o = m.get("outcomes")
             outs = (Outcome.OK, Outcome.FAIL) if o is None else self.outcomes(o, "outcomes")
             if not outs:

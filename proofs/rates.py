@@ -26,13 +26,13 @@ three must sum to 1 (within 1e-6). Every error is a located :class:`SpecError`.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from spec.errors import Location, SpecError
 from spec.model import OutcomeRates
 from spec.rates import Rates, read_outcome_rates
-from spec.yaml_source import YMap, YNode, YScalar, parse_yaml, read_yaml_file
+from spec.yaml_fields import as_map, scalar_float
+from spec.yaml_source import YNode, YScalar, parse_yaml, read_yaml_file
 
 __all__ = ["Rates", "load_rates", "parse_rates"]
 
@@ -43,17 +43,8 @@ def _err(node: YNode, field: str, message: str) -> SpecError:
     return SpecError(node.loc, field, message)
 
 
-def _number(node: YNode, field: str) -> float:
-    if not isinstance(node, YScalar) or isinstance(node.value, bool) \
-            or not isinstance(node.value, (int, float)) or not math.isfinite(float(node.value)):
-        raise _err(node, field, "expected a number")
-    return float(node.value)
-
-
-def _mapping(node: YNode, field: str) -> YMap:
-    if not isinstance(node, YMap):
-        raise _err(node, field, "expected a mapping")
-    return node
+_number = scalar_float  # (spec.yaml_fields: the one reader of every file's fields)
+_mapping = as_map
 
 
 def _row_id(key: YScalar, field: str) -> int:

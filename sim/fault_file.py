@@ -55,8 +55,8 @@ from sim.faults import (
 )
 from sim.injection import ForcedFailure
 from sim.world import World
-from sim.yaml_fields import Fields
 from spec.errors import Location, SpecError
+from spec.yaml_fields import Fields
 from spec.yaml_source import YMap, YNode, YScalar, parse_yaml, read_yaml_file
 
 __all__ = ["SimFaults", "check_against_world", "load_sim_faults", "parse_sim_faults",

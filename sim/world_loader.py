@@ -31,8 +31,8 @@ from sim.world import (
     shelf_inner_width,
     shelf_stand,
 )
-from sim.yaml_fields import Fields, scalar_float, scalar_int, scalar_str
 from spec.errors import SpecError
+from spec.yaml_fields import Fields, scalar_float, scalar_int, scalar_str
 from spec.yaml_source import YNode, YScalar, YSeq, parse_yaml, read_yaml_file
 
 __all__ = [

@@ -6,11 +6,11 @@ raises one :class:`SpecError` naming file, line, column and field.
 
 from __future__ import annotations
 
-import math
 import re
 import time
 from pathlib import Path
 
+from spec import yaml_fields as fields
 from spec.errors import Location, SpecError
 from spec.expr import BOOL, EnumType, IntType, Type, Value, mentioned, parse_expr
 from spec.model import (
@@ -93,56 +93,32 @@ class _MissionBuilder:
         loc = node if isinstance(node, Location) else node.loc
         return SpecError(loc, field, message)
 
+    # (spec.yaml_fields reads every YAML file's fields; a scalar is asked for first, so a
+    # list where text belongs says "expected a single value, found a list")
+
     def mapping(self, node: YNode, field: str) -> YMap:
-        if not isinstance(node, YMap):
-            raise self.err(node, field, f"expected a mapping, found {_kind(node)}")
-        return node
+        return fields.as_map(node, field)
 
     def seq(self, node: YNode, field: str) -> YSeq:
-        if not isinstance(node, YSeq):
-            raise self.err(node, field, f"expected a list, found {_kind(node)}")
-        return node
+        return fields.as_seq(node, field)
 
     def scalar(self, node: YNode, field: str) -> YScalar:
-        if not isinstance(node, YScalar):
-            raise self.err(node, field, f"expected a single value, found {_kind(node)}")
-        return node
+        return fields.as_scalar(node, field)
 
     def text(self, node: YNode, field: str) -> str:
-        s = self.scalar(node, field)
-        if not isinstance(s.value, str):
-            raise self.err(node, field, f"expected text, found {_kind(node)}")
-        return s.value
+        return fields.scalar_str(self.scalar(node, field), field, non_empty=False)
 
     def integer(self, node: YNode, field: str) -> int:
-        s = self.scalar(node, field)
-        if isinstance(s.value, bool) or not isinstance(s.value, int):
-            raise self.err(node, field, f"expected an integer, found {_kind(node)}")
-        if abs(s.value) > 10**12:
-            raise self.err(node, field, "integer too large")
-        return s.value
+        return fields.scalar_int(self.scalar(node, field), field)
 
     def boolean(self, node: YNode, field: str) -> bool:
-        s = self.scalar(node, field)
-        if not isinstance(s.value, bool):
-            raise self.err(node, field, f"expected true or false, found {_kind(node)}")
-        return s.value
+        return fields.scalar_bool(self.scalar(node, field), field)
 
     def number(self, node: YNode, field: str) -> float:
-        s = self.scalar(node, field)
-        if isinstance(s.value, bool) or not isinstance(s.value, (int, float)):
-            raise self.err(node, field, f"expected a number, found {_kind(node)}")
-        value = float(s.value)
-        if not math.isfinite(value):
-            raise self.err(node, field, "expected a finite number")
-        return value
+        return fields.scalar_float(self.scalar(node, field), field)
 
     def check_keys(self, node: YMap, allowed: set[str], field: str) -> None:
-        for key, _ in node.items:
-            if not isinstance(key.value, str) or key.value not in allowed:
-                where = f"{field}.{key.value}" if field else str(key.value)
-                hint = ", ".join(sorted(allowed))
-                raise self.err(key, where, f"unknown field (expected one of: {hint})")
+        fields.check_keys(node, allowed, field)
 
     def required(self, node: YMap, key: str, field: str) -> YNode:
         value = node.get(key)

@@ -18,7 +18,6 @@ Which rates a row gets depends on the reader, on purpose:
 
 from __future__ import annotations
 
-import math
 import random
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -26,7 +25,8 @@ from typing import Any
 
 from spec.errors import UNKNOWN_LOCATION, Location, SpecError
 from spec.model import Mission, Outcome, OutcomeRates, Row, RowKind
-from spec.yaml_source import YMap, YNode, YScalar, kind_of
+from spec.yaml_fields import as_map, scalar_float
+from spec.yaml_source import YNode
 
 __all__ = ["OUTCOME_KEYS", "Rates", "read_outcome_rates"]
 
@@ -41,8 +41,7 @@ def read_outcome_rates(node: YNode, field: str) -> OutcomeRates:
         SpecError: located at the offending key or value (``field.ok``), or at the block
         (``field``) when it is not a mapping or does not sum to 1.
     """
-    if not isinstance(node, YMap):
-        raise SpecError(node.loc, field, f"expected a mapping, found {kind_of(node)}")
+    node = as_map(node, field)
     for k, _ in node.items:
         if not isinstance(k.value, str) or k.value not in OUTCOME_KEYS:
             raise SpecError(k.loc, f"{field}.{k.value}",
@@ -54,12 +53,7 @@ def read_outcome_rates(node: YNode, field: str) -> OutcomeRates:
             got[key] = 0.0
             continue
         where = f"{field}.{key}"
-        if not isinstance(v, YScalar) or isinstance(v.value, bool) \
-                or not isinstance(v.value, (int, float)):
-            raise SpecError(v.loc, where, f"expected a number, found {kind_of(v)}")
-        p = float(v.value)
-        if not math.isfinite(p):
-            raise SpecError(v.loc, where, "expected a finite number")
+        p = scalar_float(v, where)
         if not 0.0 <= p <= 1.0:
             raise SpecError(v.loc, where, "a probability must be within 0..1")
         got[key] = p

@@ -1,33 +1,48 @@
-"""Typed, located access to the fields of a YAML mapping, for the world-file loader.
+"""The one typed, located reader of YAML fields: missions, worlds, bindings, fault plans, rates.
 
-Every accessor raises :class:`spec.errors.SpecError` naming the file, line, column and field path
-(``shelves[1].rows[0][3]``); :meth:`Fields.finish` refuses keys nobody asked for, so a typo is
-an error, not a silently ignored setting.
+Every reader raises :class:`spec.errors.SpecError` naming the file, line, column and field
+path (``shelves[1].rows[0][3]``) and what was found instead (``expected a number, found
+text``), with the same words whichever file is being read. :class:`Fields` reads one mapping
+key by key and :meth:`Fields.finish` refuses the keys nobody asked for; :func:`check_keys`
+refuses keys outside a known set up front. Both word an unknown key the same way.
+
+Example::
+
+    f = Fields(node, "robot")
+    mass = f.num("mass", positive=True)
+    f.finish()                      # robot.maas: unknown field (did you mean 'mass'? ...)
 """
 
 from __future__ import annotations
 
 import difflib
 import math
-from typing import TypeVar
+from collections.abc import Iterable
 
 from spec.errors import SpecError
-from spec.yaml_source import YMap, YNode, YScalar, YSeq
+from spec.yaml_source import YMap, YNode, YScalar, YSeq, kind_of
 
-__all__ = ["Fields", "as_map", "as_seq", "scalar_float", "scalar_int", "scalar_str"]
+__all__ = ["MAX_INTEGER", "Fields", "as_map", "as_scalar", "as_seq", "check_keys",
+           "scalar_bool", "scalar_float", "scalar_int", "scalar_str", "unknown_field"]
 
-T = TypeVar("T")
+MAX_INTEGER = 10**12  # larger integers are refused: they only overflow what is built from them
 
 
 def as_map(node: YNode, path: str) -> YMap:
     if not isinstance(node, YMap):
-        raise SpecError(node.loc, path, "expected a mapping")
+        raise SpecError(node.loc, path, f"expected a mapping, found {kind_of(node)}")
     return node
 
 
 def as_seq(node: YNode, path: str) -> YSeq:
     if not isinstance(node, YSeq):
-        raise SpecError(node.loc, path, "expected a list")
+        raise SpecError(node.loc, path, f"expected a list, found {kind_of(node)}")
+    return node
+
+
+def as_scalar(node: YNode, path: str) -> YScalar:
+    if not isinstance(node, YScalar):
+        raise SpecError(node.loc, path, f"expected a single value, found {kind_of(node)}")
     return node
 
 
@@ -35,10 +50,10 @@ def scalar_float(node: YNode, path: str, lo: float | None = None, hi: float | No
                  positive: bool = False) -> float:
     if not isinstance(node, YScalar) or isinstance(node.value, bool) or not isinstance(
             node.value, (int, float)):
-        raise SpecError(node.loc, path, "expected a number")
+        raise SpecError(node.loc, path, f"expected a number, found {kind_of(node)}")
     v = float(node.value)
     if not math.isfinite(v):
-        raise SpecError(node.loc, path, "must be finite")
+        raise SpecError(node.loc, path, "expected a finite number")
     if positive and v <= 0.0:
         raise SpecError(node.loc, path, f"must be > 0, got {v:g}")
     if lo is not None and v < lo:
@@ -51,8 +66,12 @@ def scalar_float(node: YNode, path: str, lo: float | None = None, hi: float | No
 def scalar_int(node: YNode, path: str, lo: int | None = None, hi: int | None = None) -> int:
     if not isinstance(node, YScalar) or isinstance(node.value, bool) or not isinstance(
             node.value, int):
-        raise SpecError(node.loc, path, "expected an integer")
+        raise SpecError(node.loc, path, f"expected an integer, found {kind_of(node)}")
     v = int(node.value)
+    if abs(v) > MAX_INTEGER:
+        raise SpecError(node.loc, path, "integer too large")
+    if lo is not None and hi is not None and not lo <= v <= hi:
+        raise SpecError(node.loc, path, f"expected an integer within {lo}..{hi}, got {v}")
     if lo is not None and v < lo:
         raise SpecError(node.loc, path, f"must be >= {lo}, got {v}")
     if hi is not None and v > hi:
@@ -60,19 +79,41 @@ def scalar_int(node: YNode, path: str, lo: int | None = None, hi: int | None = N
     return v
 
 
-def scalar_str(node: YNode, path: str, choices: tuple[str, ...] = ()) -> str:
-    if not isinstance(node, YScalar) or not isinstance(node.value, str) or not node.value:
-        raise SpecError(node.loc, path, "expected a non-empty string")
+def scalar_str(node: YNode, path: str, choices: tuple[str, ...] = (),
+               non_empty: bool = True, what: str = "text") -> str:
+    """A text value; ``what`` names it in the error (``expected a name, found a list``)."""
+    if not isinstance(node, YScalar) or not isinstance(node.value, str):
+        raise SpecError(node.loc, path, f"expected {what}, found {kind_of(node)}")
+    if non_empty and not node.value:
+        raise SpecError(node.loc, path, f"expected {what}, found empty text")
     if choices and node.value not in choices:
         raise SpecError(node.loc, path,
                         f"must be one of {', '.join(choices)}, got {node.value!r}")
     return node.value
 
 
-def _scalar_bool(node: YNode, path: str) -> bool:
+def scalar_bool(node: YNode, path: str) -> bool:
     if not isinstance(node, YScalar) or not isinstance(node.value, bool):
-        raise SpecError(node.loc, path, "expected true or false")
+        raise SpecError(node.loc, path, f"expected true or false, found {kind_of(node)}")
     return node.value
+
+
+def unknown_field(key: YScalar, where: str, allowed: Iterable[str]) -> SpecError:
+    """The error for a key nobody reads: the closest known name, then all of them."""
+    known = sorted(allowed)
+    near = difflib.get_close_matches(str(key.value), known, n=1)
+    hint = f"did you mean {near[0]!r}? " if near else ""
+    return SpecError(key.loc, where, f"unknown field ({hint}expected one of: {', '.join(known)})")
+
+
+def check_keys(node: YMap, allowed: Iterable[str], path: str) -> YMap:
+    """``node`` if each of its keys is in ``allowed``; else the first other one, located."""
+    known = frozenset(allowed)
+    for key, _ in node.items:
+        if not isinstance(key.value, str) or key.value not in known:
+            where = f"{path}.{key.value}" if path else str(key.value)
+            raise unknown_field(key, where, known)
+    return node
 
 
 class Fields:
@@ -100,7 +141,7 @@ class Fields:
         return self.node.get(key) is not None
 
     def num(self, key: str, default: float | None = None, lo: float | None = None,
-              hi: float | None = None, positive: bool = False) -> float:
+            hi: float | None = None, positive: bool = False) -> float:
         v = self.raw(key)
         if v is None:
             if default is None:
@@ -109,7 +150,7 @@ class Fields:
         return scalar_float(v, self.sub(key), lo, hi, positive)
 
     def integer(self, key: str, default: int | None = None, lo: int | None = None,
-            hi: int | None = None) -> int:
+                hi: int | None = None) -> int:
         v = self.raw(key)
         if v is None:
             if default is None:
@@ -127,7 +168,7 @@ class Fields:
 
     def flag(self, key: str, default: bool) -> bool:
         v = self.raw(key)
-        return default if v is None else _scalar_bool(v, self.sub(key))
+        return default if v is None else scalar_bool(v, self.sub(key))
 
     def seq(self, key: str) -> YSeq:
         return as_seq(self.need(key), self.sub(key))
@@ -158,6 +199,4 @@ class Fields:
         for k, _ in self.node.items:
             name = str(k.value)
             if name not in self.used:
-                near = difflib.get_close_matches(name, sorted(self.used), n=1)
-                hint = f" (did you mean {near[0]!r}?)" if near else ""
-                raise SpecError(k.loc, self.sub(name), f"unknown field{hint}")
+                raise unknown_field(k, self.sub(name), self.used)
