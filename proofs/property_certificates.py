@@ -545,7 +545,8 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
                 if got_fair is None:
                     raise ValueError(
                         "a budget-free cycle of the product meets every acceptance set"
-                        + (" and no row's fairness breaks it" if pc.fair else
+                        + (f" and no row's fairness breaks it in {MAX_LEVELS} levels"
+                           if pc.fair else
                            " (the product is not empty)"))
                 h, deeper, shunned = got_fair
                 for i in sub:
