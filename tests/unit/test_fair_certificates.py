@@ -25,6 +25,7 @@ from proofs.property_certificates import KIND, Claim, PropertyCertificates, Trip
 from proofs.property_check import RECHECKED, check_properties, obligations
 from proofs.traces import replay
 from proofs.verdict import Certificate, CheckReport, Status, Verdict
+from spec.errors import MissionError
 from spec.loader import load_mission_text
 from spec.model import Mission
 from tests.unit.property_helpers import BOOK, FAIR_ROW, formulas, table1_with, with_property
@@ -244,3 +245,56 @@ def test_fair_random_pairs_agree_and_are_certified() -> None:
 
     pair()
     assert len(fair_only) >= 3, fair_only
+
+
+@pytest.mark.slow
+def test_fair_only_claims_never_prove_a_refuted_mutant() -> None:
+    """Soundness, planted many times: for each random fair-only property (PROVED on fair runs,
+    REFUTED on all runs), every mutant that moves one row's ok or fail successor and is
+    REFUTED on fair runs is not proved by the good mission's claims (the checks regenerated
+    around the mutant's relation answer sat somewhere, or cannot be stated)."""
+    tally = {"fair-only": 0, "rejected": 0}
+
+    @settings(max_examples=200, deadline=None, derandomize=True, database=None,
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,
+                                     HealthCheck.filter_too_much])
+    @given(st.data())
+    def pair(data: st.DataObject) -> None:
+        src = data.draw(format_mission_texts(max_rows=4))
+        if data.draw(st.booleans()):
+            src = re.sub(r", retries: \d+(, exhausted: \d+)?", "", src)
+        m = load_mission_text(src, "random.yaml")
+        text = data.draw(st.sampled_from(LIVE) | formulas(m))
+        (z,) = check_properties(with_property(m, text, fair=True), engine="z3")
+        (a,) = check_properties(with_property(m, text), engine="explicit")
+        if z.status is not Status.PROVED or a.status is not Status.REFUTED:
+            return
+        assert z.certificate is not None, z.message
+        tally["fair-only"] += 1
+        claims, rmax = _claims(z.certificate)
+        lines = src.splitlines()
+        for k, line in enumerate(lines):
+            for key in ("ok", "fail"):
+                found = re.search(rf"\b{key}: (\d+)", line)
+                if found is None or "primitive: START" in line:
+                    continue
+                for new in (r.id for r in m.rows if str(r.id) != found.group(1)):
+                    edited = line[:found.start(1)] + str(new) + line[found.end(1):]
+                    try:
+                        mu = load_mission_text("\n".join(lines[:k] + [edited] + lines[k + 1:])
+                                               + "\n", "mutant.yaml")
+                    except MissionError:
+                        continue  # e.g. a CHANGE row's ok pointing at itself
+                    mu = with_property(mu, text, fair=True)
+                    (r,) = check_properties(mu, engine="explicit")
+                    if r.status is not Status.REFUTED:
+                        continue
+                    try:
+                        cert = _scripts(mu, claims, rmax)
+                    except (ValueError, KeyError):
+                        continue
+                    assert not recheck(cert), (text, edited)
+                    tally["rejected"] += 1
+
+    pair()
+    assert tally["fair-only"] >= 3 and tally["rejected"] >= 10, tally
