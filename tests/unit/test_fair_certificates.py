@@ -1,9 +1,11 @@
 """Fairness rankings (issue 14, session 6): a temporal property that holds on fair runs only
 is PROVED with a certificate z3 and cvc5 re-check (``proofs/property_certificates.py``, the
-``pfair``/``prank<j>``/``pfair<j>`` claims). Planted bugs with controls: the Success made impossible where the
-cycle passes (a fair cycle: REFUTED, and the good claims do not re-check on the mutant),
-edited claims, a fair certificate around an all-runs obligation, and on disk an edited
-inner rank (``prank1``) that ``aprim recheck``'s solvers reject. Slow tier: random fair-only pairs."""
+``pfair``/``prank<j>``/``pfair<j>`` claims). Planted bugs with controls: the Success made
+impossible where the cycle passes (a fair cycle: REFUTED, and the good claims do not re-check
+on the mutant), edited claims, a fairness ranking around an all-runs obligation, and on disk
+an edited inner rank (``prank1``) that ``aprim recheck``'s solvers reject. Slow tier: 300
+random pairs on fair runs (engines agree, certificates re-checked) and, for the fair-only
+ones, mutants the good claims must not prove."""
 
 from __future__ import annotations
 
