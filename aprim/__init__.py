@@ -23,7 +23,7 @@ from spec.errors import Location, MissionError, SpecError
 if TYPE_CHECKING:
     from backends.binding import Binding
     from backends.mujoco_run import SimRun
-    from planner.world_summary import WorldCampaignResult
+    from campaigns.world_summary import WorldCampaignResult
     from proofs.verdict import CheckReport
     from repair import RepairResult
     from sim.world import World

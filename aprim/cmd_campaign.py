@@ -30,7 +30,7 @@ from aprim.output_dir import claim_output_dir, claim_output_file, staged_output
 from spec.errors import Location, SpecError
 
 if TYPE_CHECKING:
-    from planner.world_summary import WorldCampaignResult
+    from campaigns.world_summary import WorldCampaignResult
     from spec.model import Mission
 
 __all__ = ["add_campaign"]
@@ -55,7 +55,7 @@ def _shown(path: Path, staged: Path, given: str) -> Path:
 
 def _cmd_campaign(args: argparse.Namespace) -> int:
     from backends.abstract_campaign import replay_schedule
-    from planner.fault_plans import load_fault_plan
+    from campaigns.fault_plans import load_fault_plan
     from spec.bundled import resolve_mission_path
     from spec.loader import load_mission
 
@@ -101,7 +101,7 @@ def _abstract_campaign(args: argparse.Namespace, mission: Mission, plan: Any,
                           unverified=args.unverified, step_limit=args.step_limit,
                           progress=progress_bar(args.runs, "campaign", args.quiet, args.verbose))
     if out is not None:
-        from planner.campaign_report import abstract_edge_counts, write_campaign_report
+        from reports.campaign_report import abstract_edge_counts, write_campaign_report
 
         summary = result.to_dict()
         summary["predicted_goal_rate"] = _markov_goal(mission, plan)
@@ -213,7 +213,7 @@ def _markov_goal(mission: Mission, plan: object) -> float | None:
 
 def _write_sim_pages(out: Path, result: WorldCampaignResult, mission: Mission,
                      reports: bool, quiet: bool, given: str) -> None:
-    from planner.campaign_report import CampaignRunLink, trace_counts, write_campaign_report
+    from reports.campaign_report import CampaignRunLink, trace_counts, write_campaign_report
 
     links = []
     for r in result.runs:

@@ -57,7 +57,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def _run_abstract(args: argparse.Namespace) -> int:
     from backends.abstract_run import run_abstract
-    from planner.fault_plans import load_fault_plan
+    from campaigns.fault_plans import load_fault_plan
     from spec.bundled import resolve_mission_path
     from spec.loader import load_mission
 

@@ -16,8 +16,8 @@ import random
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
+from campaigns.fault_plans import FaultPlan, Memo
 from planner.compiled import CompiledMission
-from planner.fault_plans import FaultPlan, Memo
 from planner.registry import PrimitiveImpl, Registry
 from primitives.base import ActionPrimitive, Call, Status
 from spec.expr import Value

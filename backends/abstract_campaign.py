@@ -2,9 +2,9 @@
 
 ``run_campaign(mission, runs, seed, ...)`` is what ``aprim campaign`` calls. It verifies the
 mission once (refusing an unproved one unless ``unverified``), runs the seeds on the chosen
-engine (:mod:`planner.engines`), merges the chunks, and shrinks the first failing run of every
+engine (:mod:`campaigns.runners`), merges the chunks, and shrinks the first failing run of every
 failure signature to a minimal fault schedule with a command that replays it
-(:func:`planner.campaign.replay_command`); :func:`replay_schedule` is that command.
+(:func:`campaigns.summary.replay_command`); :func:`replay_schedule` is that command.
 """
 
 from __future__ import annotations
@@ -14,19 +14,19 @@ from typing import Any
 
 from backends.abstract_backend import BackendFactory
 from backends.abstract_run import AbstractRun, run_abstract
-from planner.campaign import CampaignResult, ShrunkFailure, replay_command
-from planner.campaign_runs import CampaignSpec, FailedRun, make_executor, merge_chunks
-from planner.compiled import CompiledMission, table_edges
-from planner.engines import Progress, chunk_ranges, run_chunks_checked
-from planner.executor import Executor, default_step_limit
-from planner.fault_plans import (
+from campaigns.chunk_runs import CampaignSpec, FailedRun, make_executor, merge_chunks
+from campaigns.fault_plans import (
     FaultPlan,
     Rates,
     Schedule,
     fault_plan_to_json,
     parse_schedule,
 )
-from planner.shrink import Shrunk, shrink_schedule
+from campaigns.runners import Progress, chunk_ranges, run_chunks_checked
+from campaigns.shrink import Shrunk, shrink_schedule
+from campaigns.summary import CampaignResult, ShrunkFailure, replay_command
+from planner.compiled import CompiledMission, table_edges
+from planner.executor import Executor, default_step_limit
 from planner.verification import Checker, Verification, verify
 from proofs.verdict import CheckReport
 from spec.model import Mission, Outcome

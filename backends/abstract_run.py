@@ -9,10 +9,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from backends.abstract_backend import BackendFactory
-from planner.campaign_runs import WorldFactory
+from campaigns.chunk_runs import WorldFactory
+from campaigns.fault_plans import FaultPlan, Rates, fault_plan_from_json, fault_plan_to_json
 from planner.compiled import CompiledMission
 from planner.executor import Executor, RunResult
-from planner.fault_plans import FaultPlan, Rates, fault_plan_from_json, fault_plan_to_json
 from planner.replay import ReplayResult, compare_to_trace, mission_of_trace
 from planner.trace import TraceHeader, read_trace, write_trace
 from planner.verification import Checker, Verification

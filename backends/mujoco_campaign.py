@@ -1,5 +1,5 @@
 """The MuJoCo backend's campaign (``aprim campaign --backend sim``): the planner's campaign
-machinery (:mod:`planner.world_campaign`) running :func:`backends.mujoco_run.run_in_sim` on the
+machinery (:mod:`campaigns.world_campaign`) running :func:`backends.mujoco_run.run_in_sim` on the
 random worlds and faults of :mod:`sim.campaign_faults`. Wiring only; see docs/mission.md."""
 
 from __future__ import annotations
@@ -9,10 +9,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from backends.binding import Binding
-from planner.calibration import estimate_rates, predicted_goal_rate
-from planner.executor import Executor
-from planner.verification import Verification
-from planner.world_campaign import (
+from campaigns.calibration import estimate_rates, predicted_goal_rate
+from campaigns.world_campaign import (
     CampaignInterrupted,
     Progress,
     RunsLost,
@@ -22,7 +20,9 @@ from planner.world_campaign import (
     run_world_runs,
     shrink_faults,
 )
-from planner.world_summary import WorldCampaignResult
+from campaigns.world_summary import WorldCampaignResult
+from planner.executor import Executor
+from planner.verification import Verification
 from sim.campaign_faults import CampaignFaultRanges, draw_run, fault_item_json, faults_of
 from sim.world import World
 from spec.model import Mission
@@ -137,7 +137,7 @@ def replay_run(mission: Mission, world: World, seed: int, index: int,
                out: Path | None = None) -> WorldRun:
     """Campaign run ``index`` of campaign ``seed`` again (optionally with only ``keep``);
     with ``out``, write its whole run directory (trace, recording, report.html) there."""
-    from planner.campaign_runs import run_seeds
+    from campaigns.chunk_runs import run_seeds
 
     limit = step_limit or Executor(mission, verification=verification).step_limit
     fn = SimCampaignRun(mission, world, verification, limit, _ranges(None, binding), binding,

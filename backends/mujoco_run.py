@@ -5,7 +5,7 @@
 planner's executor on it, checks the run against the model (:mod:`planner.conformance`,
 with the binding's ``done`` evidence) and, with ``out``, writes the trace, ``check.json``,
 ``run.json``, the pictures (:mod:`sim.run_media`) and ``report.html``
-(:mod:`planner.run_report`). Nothing in it knows a mission.
+(:mod:`reports.run_report`). Nothing in it knows a mission.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ from backends.mujoco_mission import PLAYBACK, RECORD_EVERY, SimMission, StepMeas
 from planner.conformance import Conformance, check_conformance
 from planner.executor import Executor, RunResult
 from planner.registry import FunctionBackend, Registry
-from planner.run_report import ReportInputs, write_run_report
 from planner.trace import TraceHeader, write_atomic, write_trace
+from reports.run_report import ReportInputs, write_run_report
 from sim.fault_file import SimFaults, sim_faults_to_json
 from sim.injection import ForcedPattern
 from sim.world import World

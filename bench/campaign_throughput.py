@@ -18,8 +18,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from backends.abstract_campaign import run_campaign  # noqa: E402
-from planner.engines import ray_available  # noqa: E402
-from planner.fault_plans import Rates  # noqa: E402
+from campaigns.fault_plans import Rates  # noqa: E402
+from campaigns.runners import ray_available  # noqa: E402
 from planner.verification import Verification  # noqa: E402
 from spec.loader import load_mission  # noqa: E402
 

@@ -1,6 +1,6 @@
 """Vision bench: detection with and without the appearance gap, matching speed, the SEARCH loop.
 
-Detection: ``-n`` rendered 640×480 hand-camera views (``sim.view_generator``, default 200)
+Detection: ``-n`` rendered 640×480 hand-camera views (``sim.vision_bench_views``, default 200)
 **with the appearance gap** (issue 16: the template a photo of the spine, sensor noise,
 exposure, motion blur, calibration error; ``sim.appearance``) and the same seed's views
 without it, both matched with the configuration SEARCH uses; precision and recall of both
@@ -118,13 +118,13 @@ def main() -> int:
     ap.add_argument("--no-search", action="store_true", help="skip the SEARCH-loop part")
     args = ap.parse_args()
     from sim.appearance import AppearanceGap
-    from sim.view_generator import ViewConfig, generate_views
+    from sim.vision_bench_views import ViewConfig, generate_views
 
     views = list(generate_views(args.n, args.seed))
     ideal = list(generate_views(args.n, args.seed, ViewConfig(appearance=AppearanceGap.none())))
     ours = run_detection_benchmark(views, _ours)
     base = run_detection_benchmark(ideal, _ours)
-    print(f"views: {args.n} rendered 640x480 (sim.view_generator, seed {args.seed})")
+    print(f"views: {args.n} rendered 640x480 (sim.vision_bench_views, seed {args.seed})")
     print(f"with the appearance gap:    {ours.summary()}")
     print(f"without it (earlier views): {base.summary()}")
     for o in ours.failures():

@@ -5,7 +5,7 @@ Fixtures:
 * ``aprim_load(path)`` — load a mission file (a bad file fails the test with the one-line error);
 * ``aprim_campaign(mission, runs=None, **options)`` — run a campaign (seed and default run count
   from ``--aprim-seed`` / ``--aprim-runs``) and return its
-  :class:`~planner.campaign.CampaignResult`;
+  :class:`~campaigns.summary.CampaignResult`;
 * ``aprim_assert_clean(result)`` — fail the test with the campaign's summary (shrunk failures
   and their replay commands included) unless every run ended in GOAL or GIVEUP.
 

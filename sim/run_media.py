@@ -1,6 +1,6 @@
 """The pictures of a simulated mission run: map, hand-camera frames, recording.
 
-:func:`write_run_media` writes, into a run directory, what :mod:`planner.run_report` links:
+:func:`write_run_media` writes, into a run directory, what :mod:`reports.run_report` links:
 
 - ``map.png`` — the RGVG the robot planned on (with the obstacles it saw added, orange), every
   MOVE_TO leg's planned path (red) and the path the base really drove (green, true pose, with

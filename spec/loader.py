@@ -345,7 +345,8 @@ class _MissionBuilder:
         where: dict[int, YNode] = {}
         names: list[str] = []
         for i, item in enumerate(seq.items):
-            if self.deadline is not None and i % 256 == 0 and time.perf_counter() >= self.deadline:
+            if self.deadline is not None and i and i % 256 == 0 \
+                    and time.perf_counter() >= self.deadline:
                 raise LoadTimedOut(item.loc.line)
             name = _row_name(item, i)
             names.append(name)

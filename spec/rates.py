@@ -1,8 +1,8 @@
 """Outcome rates: the one :class:`Rates` and the one reader of an ``{ok, fail, giveup}`` block.
 
 ``Rates`` is what a rates file says (``aprim analyze --rates``, :mod:`proofs.rates`), what a
-``kind: rates`` fault plan draws campaign outcomes from (:mod:`planner.fault_plans`), and what
-a simulation campaign measures (:mod:`planner.calibration`). :func:`read_outcome_rates` reads
+``kind: rates`` fault plan draws campaign outcomes from (:mod:`campaigns.fault_plans`), and what
+a simulation campaign measures (:mod:`campaigns.calibration`). :func:`read_outcome_rates` reads
 the ``{ok: 0.7, fail: 0.3}`` block wherever one is written — a mission's ``rates:``, a row's
 ``rates:``, a rates file, a fault plan — with the same checks and the same located messages.
 
@@ -160,7 +160,7 @@ class Rates:
         return out
 
     def source(self, rng: random.Random, memo: dict[Any, Any] | None = None) -> _RatesSource:
-        """The per-run outcome chooser of a campaign (a ``planner.fault_plans.FaultSource``)."""
+        """The per-run outcome chooser of a campaign (a ``campaigns.fault_plans.FaultSource``)."""
         return _RatesSource(self, rng, {} if memo is None else memo)
 
 

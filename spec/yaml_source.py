@@ -146,7 +146,7 @@ class _Builder:
 
     def build(self, node: yaml.Node, depth: int) -> YNode:
         loc = _loc(self.file, node)
-        if self.deadline is not None and len(self.seen) % _DEADLINE_EVERY == 0:
+        if self.deadline is not None and self.seen and len(self.seen) % _DEADLINE_EVERY == 0:
             if time.perf_counter() >= self.deadline:
                 raise LoadTimedOut(loc.line)
         if depth > MAX_DEPTH:

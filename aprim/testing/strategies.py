@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 from hypothesis import strategies as st
 
-from planner.fault_plans import FaultPlan, RandomSchedules, Rates, Schedule
+from campaigns.fault_plans import FaultPlan, RandomSchedules, Rates, Schedule
 from planner.model_graph import model_facts
 from spec.loader import load_mission_text
 from spec.model import Mission, Outcome, OutcomeRates, RowKind

@@ -138,7 +138,7 @@ class MatcherConfig:
             raise ValueError(f"MatcherConfig.min_size_px must be >= 4: {self.min_size_px}")
 
 
-#: Thresholds for the robot's 640×480 hand camera, set on rendered views (``sim.view_generator``,
+#: Thresholds for the robot's 640×480 hand camera, set on rendered views (``sim.vision_bench_views``,
 #: 500 views, seeds 4 and 5): true targets verified at 0.89 and above (occluded ones too),
 #: look-alikes at 0.84 at most (a05 "Robot Visions" with its last letter occluded); lighting
 #: tints move a true target's colour up to 19 Lab units. The defaults (0.80, 18) were set on

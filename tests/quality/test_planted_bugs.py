@@ -18,9 +18,9 @@ from planner_helpers import book, book_without_budget, oracle_checker  # noqa: E
 from backends.abstract_backend import AbstractPrimitive, abstract_backend  # noqa: E402
 from backends.abstract_campaign import run_campaign  # noqa: E402
 from backends.abstract_run import run_abstract  # noqa: E402
-from planner.campaign import CampaignResult  # noqa: E402
+from campaigns.fault_plans import RandomSchedules, Rates, parse_schedule  # noqa: E402
+from campaigns.summary import CampaignResult  # noqa: E402
 from planner.executor import RunStatus  # noqa: E402
-from planner.fault_plans import RandomSchedules, Rates, parse_schedule  # noqa: E402
 from planner.verification import verify  # noqa: E402
 from primitives.base import Status  # noqa: E402
 

@@ -30,9 +30,9 @@ ALLOWED_STATE_WRITERS = {
     ("sim/arm_pose.py", "place_base"): "test/snapshot tool: base joints only",
     ("sim/arm_pose.py", "solve_hand_pose"): "test/snapshot tool: a scratch MjData copy",
     ("sim/arm_pose.py", "look_at_book"): "test/snapshot tool: arm joints only",
-    ("sim/view_generator.py", "_pose_camera"):
+    ("sim/vision_bench_views.py", "_pose_camera"):
         "detection-benchmark views: base and arm joints only, never a book",
-    ("sim/view_generator.py", "_set_arm_velocity"):
+    ("sim/vision_bench_views.py", "_set_arm_velocity"):
         "detection-benchmark views: arm joint velocities for motion blur, never a book",
 }
 

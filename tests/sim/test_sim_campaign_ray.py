@@ -10,10 +10,10 @@ from collections.abc import Iterator
 import pytest
 
 from backends.mujoco_campaign import run_sim_campaign
-from planner.engines import ray_available
+from campaigns.runners import ray_available
+from campaigns.world_campaign import WorldRun
+from campaigns.world_summary import WorldCampaignResult
 from planner.verification import verify
-from planner.world_campaign import WorldRun
-from planner.world_summary import WorldCampaignResult
 from sim.world import World
 from spec.bundled import resolve_mission_path
 from spec.loader import load_mission

@@ -1,8 +1,8 @@
 """Detection acceptance on rendered hand-camera views (issue 6, "Must show"; issue 16: with
 the appearance gap — the template a photo of the spine, sensor noise, exposure, motion blur,
-calibration error — which ``sim.view_generator`` puts in by default).
+calibration error — which ``sim.vision_bench_views`` puts in by default).
 
-Views come from ``sim.view_generator``: real MuJoCo renders of the 640×480 hand camera with
+Views come from ``sim.vision_bench_views``: real MuJoCo renders of the 640×480 hand camera with
 the base off its stop by up to 5 cm / 5°, 0.28–0.45 m from the spines, lighting varied,
 look-alikes in view ("Robot Visions", "Robust Vision" and generated ones beside the target),
 the target absent in ~40 % of views (other shelves, removed, replaced by a look-alike) and
@@ -19,7 +19,7 @@ import pytest
 from primitives.vision.benchmark import BenchmarkResult, LabelledView, run_detection_benchmark
 from primitives.vision.detection import HAND_CAMERA_CONFIG, Matcher
 from primitives.vision.template_match import Image
-from sim.view_generator import generate_views
+from sim.vision_bench_views import generate_views
 
 SUITES = {200: 6, 60: 206, 40: 106}  # views -> seed
 

@@ -9,8 +9,8 @@ from pathlib import Path
 from hypothesis import strategies as st
 
 from backends.abstract_backend import BackendFactory
+from campaigns.fault_plans import Schedule
 from planner.executor import Executor, RunResult
-from planner.fault_plans import Schedule
 from proofs.traces import state_of
 from proofs.verdict import Trace
 from spec.errors import Location

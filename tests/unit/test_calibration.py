@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.calibration import estimate_rates, predicted_goal_rate
+from campaigns.calibration import estimate_rates, predicted_goal_rate
 from proofs.markov import analyze
 from proofs.rates import parse_rates
 from spec.bundled import resolve_mission_path

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.worker_pool import run_tasks
+from campaigns.worker_pool import run_tasks
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = Path(__file__).resolve().parent / "data" / "tiny.yaml"

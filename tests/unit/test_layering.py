@@ -9,7 +9,10 @@ Every ``import``/``from ... import`` of our own packages is read from the source
 - ``sim`` only ``primitives``' Robot interface and world map (``primitives.robot``,
   ``primitives.world_map``; ``primitives.base`` for fault injection, which wraps a primitive)
   and ``spec`` (located errors, YAML);
-- ``planner`` never ``sim`` (nor ``backends`` or ``aprim``);
+- ``planner`` never ``sim`` (nor ``campaigns``, ``backends`` or ``aprim``);
+- ``campaigns`` (fault plans, chunk runs, workers, shrinking, summaries) run the planner:
+  ``spec``, ``proofs`` and ``planner`` only, never a simulator or a backend;
+- ``reports`` (``report.html``, ``campaign.html``) read ``spec`` and ``planner``'s traces only;
 - ``backends`` below ``aprim``: everything but ``aprim``;
 - nothing but ``aprim`` imports ``aprim``;
 - ``repair`` reads ``spec`` and ``proofs`` (it edits a mission and re-checks it).
@@ -30,7 +33,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-OURS = ("aprim", "spec", "proofs", "planner", "primitives", "sim", "backends", "repair")
+OURS = ("aprim", "spec", "proofs", "planner", "campaigns", "reports", "primitives", "sim",
+        "backends", "repair")
 
 #: package -> the module prefixes it may import (besides itself).
 ALLOWED: dict[str, tuple[str, ...]] = {
@@ -39,7 +43,9 @@ ALLOWED: dict[str, tuple[str, ...]] = {
     "primitives": ("spec",),
     "sim": ("spec", "primitives.robot", "primitives.world_map", "primitives.base"),
     "planner": ("spec", "proofs", "primitives"),
-    "backends": ("spec", "proofs", "planner", "primitives", "sim"),
+    "campaigns": ("spec", "proofs", "planner"),
+    "reports": ("spec", "planner"),
+    "backends": ("spec", "proofs", "planner", "campaigns", "reports", "primitives", "sim"),
     "aprim": OURS,
     "repair": ("spec", "proofs"),
 }
@@ -49,9 +55,9 @@ EXCEPTIONS: dict[tuple[str, str], str] = {
     ("sim.run_media", "backends"): "issue 17's run pictures read the SimMission they draw; "
                                    "they belong in backends/ (moved at integration)",
     ("sim.run_media", "primitives.navigation"): "the map picture of the run (issue 17's file)",
-    ("sim.view_generator", "primitives.perception"): "labelled views for the vision "
+    ("sim.vision_bench_views", "primitives.perception"): "labelled views for the vision "
                                                      "benchmark solve the arm with SEARCH's code",
-    ("sim.view_generator", "primitives.vision"): "the vision benchmark's view type",
+    ("sim.vision_bench_views", "primitives.vision"): "the vision benchmark's view type",
     ("planner.pytest_plugin", "backends"): "the pytest plug-in's campaign fixture runs the "
                                            "abstract campaign (issue 18 moves the plug-in "
                                            "out of planner/)",
@@ -136,6 +142,11 @@ def test_every_exception_is_still_needed() -> None:
     ("sim", "from planner.registry import Registry", "sim never the planner"),
     ("planner", "from sim.world import World", "planner never sim"),
     ("planner", "from backends.abstract_run import run_abstract", "planner never backends"),
+    ("planner", "from campaigns.shrink import ddmin", "planner below campaigns"),
+    ("campaigns", "from sim.world import World", "campaigns never sim"),
+    ("campaigns", "from backends.abstract_run import run_abstract", "campaigns never backends"),
+    ("reports", "from sim.world import World", "reports never sim"),
+    ("reports", "from proofs import check", "reports never solve"),
     ("backends", "from aprim import load", "backends below aprim"),
 ])
 def test_a_planted_wrong_arrow_is_caught(tmp_path: Path, pkg: str, planted: str,

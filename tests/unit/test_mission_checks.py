@@ -11,12 +11,12 @@ from pathlib import Path
 import pytest
 
 from backends.abstract_campaign import run_campaign
-from planner.calibration import ObservedRates, predicted_goal_rate
+from campaigns.calibration import ObservedRates, predicted_goal_rate
+from campaigns.fault_plans import Rates
 from planner.compiled import CompiledMission
 from planner.conformance import check_conformance
 from planner.counterexample import load_counterexample
 from planner.executor import RunStatus
-from planner.fault_plans import Rates
 from planner.monitor import Monitor
 from spec.bundled import resolve_mission_path
 from spec.errors import SpecError

@@ -10,11 +10,11 @@ from planner_helpers import book, book_without_budget, oracle_checker
 from tiers import examples
 
 from backends.abstract_campaign import run_campaign
-from planner.campaign import wilson
-from planner.campaign_runs import run_seeds
-from planner.engines import chunk_ranges, ray_available
+from campaigns.chunk_runs import run_seeds
+from campaigns.fault_plans import Rates
+from campaigns.runners import chunk_ranges, ray_available
+from campaigns.summary import wilson
 from planner.executor import RunStatus
-from planner.fault_plans import Rates
 from spec.model import Outcome
 
 

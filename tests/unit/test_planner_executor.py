@@ -9,9 +9,9 @@ from planner_helpers import book, book_without_budget, oracle_checker
 
 from backends.abstract_backend import AbstractBackend, AbstractPrimitive, abstract_backend
 from backends.abstract_run import run_abstract
+from campaigns.fault_plans import Rates, Schedule, parse_schedule
 from planner.compiled import CompiledMission, Edge
 from planner.executor import Executor, RunStatus, execute
-from planner.fault_plans import Rates, Schedule, parse_schedule
 from planner.registry import Registry
 from planner.search import PlanStatus
 from planner.verification import Verification, verify

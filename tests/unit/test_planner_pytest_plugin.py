@@ -9,7 +9,7 @@ pytest_plugins = ["pytester"]
 USER_TESTS = f'''
 import sys
 sys.path.insert(0, {str(ROOT)!r})
-from planner.fault_plans import Rates
+from campaigns.fault_plans import Rates
 from planner.verification import Verification
 
 def test_clean(aprim_load, aprim_campaign, aprim_assert_clean):

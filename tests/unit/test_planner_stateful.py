@@ -56,7 +56,7 @@ class ExecutorMachine(RuleBasedStateMachine):
         """Memo tables never change an answer: a fresh executor makes the same run."""
         if self.last is None:
             return
-        from planner.fault_plans import Schedule
+        from campaigns.fault_plans import Schedule
 
         choices = tuple(s.outcome for s in self.last.records)
         plan = Schedule(choices)

@@ -11,7 +11,7 @@ from planner_helpers import BOOK
 
 from backends.abstract_backend import AbstractPrimitive, abstract_backend
 from backends.abstract_run import replay, run_abstract
-from planner.fault_plans import (
+from campaigns.fault_plans import (
     RandomSchedules,
     Rates,
     Schedule,

@@ -10,8 +10,8 @@ from pathlib import Path
 import pytest
 
 from backends.abstract_campaign import replay_schedule, run_campaign
+from campaigns.fault_plans import parse_schedule
 from planner.executor import RunStatus
-from planner.fault_plans import parse_schedule
 from planner.property_monitor import PropertyMonitor
 from spec.loader import load_mission_text
 from spec.model import Outcome

@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 
 from backends.abstract_run import run_abstract
-from planner.run_report import ReportInputs, write_run_report
 from proofs import check
 from proofs.report import report_json
+from reports.run_report import ReportInputs, write_run_report
 from spec.errors import SpecError
 from spec.loader import load_mission
 

@@ -1,10 +1,10 @@
-"""The one shrinker (``planner.shrink.ddmin``): fault schedules of abstract runs and the fault
-lists of simulated runs (``planner.world_campaign.shrink_faults``) are cut by the same code."""
+"""The one shrinker (``campaigns.shrink.ddmin``): fault schedules of abstract runs and the fault
+lists of simulated runs (``campaigns.world_campaign.shrink_faults``) are cut by the same code."""
 
 from __future__ import annotations
 
-from planner.shrink import ddmin
-from planner.world_campaign import WorldRun, shrink_faults
+from campaigns.shrink import ddmin
+from campaigns.world_campaign import WorldRun, shrink_faults
 
 
 def test_ddmin_finds_the_two_items_the_failure_needs() -> None:

@@ -2,7 +2,7 @@
 
 It shows the outcome counts, the GOAL rate with its 95 % interval beside the Markov chain's
 prediction (when the campaign has one), the edge coverage drawn on the transition table
-(:func:`planner.report_table_svg.counts_svg`: how many times each edge was taken, edges never
+(:func:`reports.table_svg.counts_svg`: how many times each edge was taken, edges never
 taken faint), each violation's shrunk schedule or fault list with the command that replays
 it, and, for sim campaigns, every run with a link to its trace (and its report when kept).
 Pure presentation over the campaign's JSON summary; it imports no simulator.
@@ -18,8 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from planner.report_table_svg import GraphCounts, counts_svg, step_counts
 from planner.trace import read_trace
+from reports.table_svg import GraphCounts, counts_svg, step_counts
 from spec.atomic_file import write_text_atomic
 from spec.model import Mission
 

@@ -6,7 +6,7 @@ its style, script and data inline and links pictures by relative path, so the ru
 be moved or zipped as a whole and opened from its folder without a network.
 
 What it shows (issue 17): the verdicts; the transition table drawn as a graph with the run's
-path on it (:mod:`planner.report_table_svg`), clickable (a row shows its contract and its runs);
+path on it (:mod:`reports.table_svg`), clickable (a row shows its contract and its runs);
 a scrubber that moves the table highlight, the timeline marker, the robot on the map, the state
 panel (every variable before and after, budgets spent, the plan in force) and the video frame
 together; a timeline with a time axis and a label on every bar; the map; SEARCH frames beside
@@ -22,9 +22,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from planner.report_assets import REPORT_CSS, REPORT_JS
-from planner.report_table_svg import table_svg
 from planner.trace import read_trace
+from reports.assets import REPORT_CSS, REPORT_JS
+from reports.table_svg import table_svg
 from spec.atomic_file import write_text_atomic
 from spec.model import Mission
 

@@ -1,6 +1,6 @@
 """Shrinking a failing run to a minimal fault schedule.
 
-A failing campaign run is replayed as the :class:`~planner.fault_plans.Schedule` of outcomes
+A failing campaign run is replayed as the :class:`~campaigns.fault_plans.Schedule` of outcomes
 its fault plan chose (the backend keeps fault choices and post choices on separate RNG
 streams, so this reproduces it exactly). The shrinker then looks for a smaller schedule that
 fails *the same way* (same status, same check, same row):
@@ -21,8 +21,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TypeVar
 
+from campaigns.fault_plans import Schedule
 from planner.executor import RunResult
-from planner.fault_plans import Schedule
 from spec.model import Outcome
 
 __all__ = ["Shrunk", "Signature", "ddmin", "shrink_schedule", "signature"]
@@ -103,7 +103,7 @@ def ddmin(items: tuple[T, ...], test: Callable[[tuple[T, ...]], bool]) -> tuple[
     """Classic delta debugging (Zeller's ddmin): drop chunks of ``items`` while ``test`` (True:
     "still fails the same way") holds; a last single item is tried away too. The one shrinker
     of the campaigns: fault schedules here, a simulated run's fault list in
-    :func:`planner.world_campaign.shrink_faults`. A ``test`` that has spent its budget just
+    :func:`campaigns.world_campaign.shrink_faults`. A ``test`` that has spent its budget just
     answers False, which ends the search.
     """
     n = 2

@@ -1,6 +1,6 @@
 """Where campaign chunks run: in this process, in local worker processes, or on Ray.
 
-Every engine returns the same :class:`~planner.campaign_runs.ChunkResult` list for the same
+Every engine returns the same :class:`~campaigns.chunk_runs.ChunkResult` list for the same
 chunks, since a chunk is a pure function of its spec and range. One worker runs in-process
 (no start-up cost, memo tables shared by all chunks); K workers get one contiguous shard each,
 split into a few chunks each for progress reporting. Ray (``aprim[ray]``) is imported only when
@@ -17,8 +17,8 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
-from planner.campaign_runs import CampaignSpec, ChunkResult, make_executor, run_chunk
-from planner.worker_pool import run_tasks
+from campaigns.chunk_runs import CampaignSpec, ChunkResult, make_executor, run_chunk
+from campaigns.worker_pool import run_tasks
 
 __all__ = ["ENGINES", "ChunkRun", "Progress", "chunk_ranges", "ray_available", "run_chunks",
            "run_chunks_checked"]
@@ -68,7 +68,7 @@ def run_chunks(spec: CampaignSpec, chunks: list[tuple[int, int]], *, workers: in
 def run_chunks_checked(spec: CampaignSpec, chunks: list[tuple[int, int]], *, workers: int = 1,
                        engine: str = "local", progress: Progress | None = None) -> ChunkRun:
     """Run every chunk; a dead worker's chunks are re-run once, then reported lost; Ctrl-C
-    stops every worker and returns what finished (see :mod:`planner.worker_pool`)."""
+    stops every worker and returns what finished (see :mod:`campaigns.worker_pool`)."""
     total = sum(b - a for a, b in chunks)
     if engine == "ray":
         return ChunkRun(_run_ray(spec, chunks, workers, progress, total))

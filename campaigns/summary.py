@@ -18,9 +18,9 @@ from dataclasses import dataclass
 from typing import Any
 from xml.sax.saxutils import escape, quoteattr
 
+from campaigns.fault_plans import render_schedule
 from planner.compiled import Edge
 from planner.executor import RunStatus
-from planner.fault_plans import render_schedule
 from spec.model import Mission, Outcome
 
 __all__ = [

@@ -9,9 +9,9 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Any
 
-from planner.calibration import ObservedRates
-from planner.campaign import wilson
-from planner.world_campaign import ShrunkRun, WorldRun
+from campaigns.calibration import ObservedRates
+from campaigns.summary import wilson
+from campaigns.world_campaign import ShrunkRun, WorldRun
 
 __all__ = ["WorldCampaignResult"]
 

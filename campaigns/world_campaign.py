@@ -1,13 +1,13 @@
 """Campaigns over an expensive backend (MuJoCo): one run per task, seeded, shrinkable by faults.
 
-The abstract campaign (:mod:`planner.campaign`) runs thousands of cheap runs per chunk. A run
+The abstract campaign (:mod:`campaigns.summary`) runs thousands of cheap runs per chunk. A run
 in simulation costs tens of seconds, so here every run is its own task, and what a run is comes
 from a picklable ``run(index, seed, keep)`` callable the caller provides (the composition root
 builds it; the planner never imports the simulator). ``keep`` is None for the run as drawn, or
 the indices of the drawn fault list to keep — which is how a failure is shrunk: delta debugging
 over the fault list until no fault can be dropped without the failure changing.
 
-Run ``i`` gets its seed exactly as in abstract campaigns (:func:`planner.campaign_runs.run_seeds`),
+Run ``i`` gets its seed exactly as in abstract campaigns (:func:`campaigns.chunk_runs.run_seeds`),
 so 1 worker, K workers and Ray give the same runs. A run *fails* the campaign when it did not
 end in GOAL or GIVEUP, when its trace is not a path of the model, when it claimed GOAL without
 the task done in the world, or when a Fail did not restore the start state within tolerance.
@@ -24,9 +24,9 @@ from functools import partial
 from pathlib import Path
 from typing import Any, Protocol
 
-from planner.campaign_runs import run_seeds
-from planner.shrink import ddmin
-from planner.worker_pool import run_tasks
+from campaigns.chunk_runs import run_seeds
+from campaigns.shrink import ddmin
+from campaigns.worker_pool import run_tasks
 
 __all__ = ["CampaignInterrupted", "RunFn", "RunsLost", "WorldRun", "failure_signature",
            "run_world_runs", "shrink_faults"]
@@ -110,7 +110,7 @@ def run_world_runs(fn: RunFn, runs: int, seed: int, *, workers: int = 1,
         # "spawn", never "fork": a simulated run renders through EGL, and a child forked from
         # a process that already holds an EGL context hangs when it makes its own renderer.
         # A dead worker's run is re-run once, then lost; Ctrl-C kills every worker at once
-        # (planner.worker_pool). What did not finish is left out: the caller reports it.
+        # (campaigns.worker_pool). What did not finish is left out: the caller reports it.
         outcome = run_tasks(partial(_one_job, fn), jobs, workers=workers,
                             context=multiprocessing.get_context("spawn"),
                             on_done=lambda _k, r: done(r))
@@ -175,7 +175,7 @@ class ShrunkRun:
 
 def shrink_faults(fn: RunFn, failing: WorldRun, *, budget: int = 8) -> ShrunkRun:
     """Drop faults from ``failing``'s list while the run still fails the same way
-    (:func:`planner.shrink.ddmin`, at most ``budget`` re-runs: each one is a whole simulation)."""
+    (:func:`campaigns.shrink.ddmin`, at most ``budget`` re-runs: each one is a whole simulation)."""
     want = failure_signature(failing)
     t0 = time.perf_counter()
     tests = 0

@@ -14,12 +14,12 @@ from typing import Protocol
 
 import numpy as np
 
+from campaigns.fault_plans import FaultPlan, Memo, Rates
+from campaigns.shrink import Signature, signature
 from planner.compiled import CompiledMission, Edge
 from planner.executor import Executor, RunStatus
-from planner.fault_plans import FaultPlan, Memo, Rates
 from planner.registry import Backend
 from planner.search import Planner
-from planner.shrink import Signature, signature
 from planner.verification import Verification
 from spec.model import Mission, Outcome, RowKind
 
