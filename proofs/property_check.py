@@ -139,7 +139,7 @@ def _giveup_warnings(mission: Mission, sem: Semantics,
             if rid == row.id and not sem.holds(cond.expr, values):
                 shown = ", ".join(f"{n} = {v}" for n, v in zip(sem.names, values))
                 out.append(f"a Give up of row {row.id} {row.label} (an emergency stop) can leave "
-                           f"the give-up condition {render(cond.expr)} false ({shown})")
+                           f"the give-up condition '{render(cond.expr)}' false ({shown})")
                 break
     return tuple(out)
 
