@@ -32,6 +32,17 @@ from some point on, hence so is ``acc``, and every later state avoids acceptance
 no run is accepting, no run violates φ. A safety property needs no ranking at all: the
 invariant of every triple whose node reads a violation is ``false``.
 
+**Fair runs** (``fair: true``): a *fairness ranking*. Each triple also claims a helpful row
+per level, ``|pfair r o n|`` for level 0 and ``|prank<j> r o n|``/``|pfair<j> r o n|`` for the
+inner levels j = 1, 2, ... (every triple the same number: it and which triples have claims fix
+the checks). A non-retry move from row r meets level j when level j's rank rises; or it stays
+with the helpful row h, h < 0 and the avoid condition above; or it stays with h, h >= 0, the
+move is no Success of h, and either the state is at row h with h's Success possible
+(``|possible k|`` of its ok effect) or the move meets level j + 1 (nothing past the last).
+Every counterexample is then unfair: after its last retry each level settles; a settled
+h < 0 avoids an acceptance set, a settled h >= 0 never succeeds again and either visits h with
+its Success possible forever (unfair) or settles the next level (docs/properties.md).
+
 What is trusted: the transition relation's generator, this generator and the LTL translation
 (:mod:`proofs.ltl_automaton`, printed in the file's comments). Counterexamples are checked
 independently of all three (:mod:`proofs.ltl_lasso`).
@@ -41,7 +52,7 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 from proofs.certificate_assembly import CHECK_MARK, CHUNK_MARK, claim_is_term
@@ -78,22 +89,34 @@ KIND = "ltl-invariant"
 TRIPLES_PER_CHECK = 24
 #: Check-sats per self-contained script (the in-process re-check) and per file chunk.
 CHECKS_PER_CHUNK = 8
+#: Inner levels of a fairness ranking at most (rounds of the Streett refinement written down;
+#: each adds a nested disjunction to every consecution check). Past it: no certificate.
+MAX_LEVELS = 32
 
 Triple = tuple[int, str, int]  # row, outcome that led into the state, automaton node
 _PINV = "(define-fun |pinv "
 _PRANK = "(define-fun |prank "
 _PACC = "(define-fun |pacc "
+_PFAIR = "(define-fun |pfair "
+#: any claim's head: its kind (``pinv``, ``prank``, ``pacc``, ``pfair``; ``prank<j>`` and
+#: ``pfair<j>`` for a fairness ranking's inner level j >= 1)
+_ANY = re.compile(r"\(define-fun \|(pinv|pacc|prank|pfair)([1-9][0-9]*)? ")
 _PMAX = "(define-fun |prank-max| () Int "
 _HEAD = re.compile(r"(\d+) (none|ok|fail|giveup) (\d+)\| \((.*?)\) (Bool|Int) (.*)\)$")
 
 
 @dataclass(frozen=True, slots=True)
 class Claim:
-    """One triple's claims: its invariant (Bool term), rank and acceptance index (Int terms)."""
+    """One triple's claims: its invariant (Bool term), rank and acceptance index (Int terms);
+    for a fair-run obligation also its level's helpful row (``fair``: a row id, or negative
+    for a level that avoids acceptance set ``acc``; empty for an all-runs obligation) and
+    ``inner``: the (rank, helpful row) of each inner level 1, 2, ... (Int terms)."""
 
     inv: str
     rank: str
     acc: str
+    fair: str = ""
+    inner: tuple[tuple[str, str], ...] = ()
 
 
 def _name(kind: str, t: Triple) -> str:
@@ -123,9 +146,11 @@ class PropertyCertificates:
     :meth:`chunks` adds a set of claims (from :func:`certify`, or read back from a file)."""
 
     def __init__(self, mission: Mission, formula: ltl.Formula,
-                 aut: Automaton | None = None) -> None:
+                 aut: Automaton | None = None, fair: bool = False) -> None:
         self.mission = mission
         self.formula = formula
+        self.fair = fair  # judged on fair runs: the checks of a fairness ranking
+        self.depth = 0  # its inner levels (set from the claims: every triple states as many)
         self.aut = aut if aut is not None else translate(ltl.Not(formula))
         self.rel = TransitionRelation(mission)
         self.sem = Semantics(mission)
@@ -232,8 +257,16 @@ class PropertyCertificates:
 
     # ------------------------------------------------------------ checks
 
+    def enabled(self, row: int, helpful: str) -> str:
+        """The current state is at ``row``, the level's helpful row, and its Success is
+        possible there (an ok move exists: ``|possible k|`` of its ok effect)."""
+        if not any(mv.outcome is Outcome.OK for mv in self.rel.moves.get(row, ())):
+            return "false"
+        return conj([f"(= {helpful} {row})", self.rel.can_name(row, Outcome.OK)])
+
     def _target(self, s: Triple, t: Triple, claims: Mapping[Triple, Claim], retry: bool,
-                nxt: bool, spent: Mapping[int, str]) -> str:
+                nxt: bool, spent: Mapping[int, str], ok: bool = False) -> str:
+        """What the move from ``s`` to ``t`` owes (``ok``: it is a Success of ``s``'s row)."""
         if t not in claims:
             return "false"
         inv = self.call("pinv", t, nxt, spent)
@@ -244,9 +277,28 @@ class PropertyCertificates:
         ks, kt = self.call("pacc", s, False, now), self.call("pacc", t, nxt, spent)
         sets = [k for k, acc in enumerate(self.aut.accepting) if t[2] in acc]
         inside = disj([f"(= {ks} {k})" for k in sets])
-        avoid = conj([f"(= {rt} {rs})", f"(= {kt} {ks})", f"(<= 0 {ks})",
-                      f"(< {ks} {len(self.aut.accepting)})", f"(not {inside})"])
-        return conj([inv, f"(<= {rt} |prank-max|)", disj([f"(> {rt} {rs})", avoid])])
+        avoid = [f"(= {rt} {rs})", f"(= {kt} {ks})", f"(<= 0 {ks})",
+                 f"(< {ks} {len(self.aut.accepting)})", f"(not {inside})"]
+        if not self.fair:
+            return conj([inv, f"(<= {rt} |prank-max|)", disj([f"(> {rt} {rs})", conj(avoid)])])
+        # a fairness ranking (docs/checker.md): at each level j a move raises rank j, or
+        # keeps it and the helpful row h_j, and then either avoids acceptance set acc
+        # (h_j negative) or takes no Success of h_j and starts where h_j's Success is
+        # possible or satisfies level j + 1 (none past the last level)
+        def level(j: int) -> str:
+            if j > self.depth:
+                return "false"
+            rank, help_ = ("prank", "pfair") if j == 0 else (f"prank{j}", f"pfair{j}")
+            r0, r1 = self.call(rank, s, False, now), self.call(rank, t, nxt, spent)
+            h0, h1 = self.call(help_, s, False, now), self.call(help_, t, nxt, spent)
+            keep = [f"(= {r1} {r0})", f"(= {h1} {h0})"]
+            shun = keep + [f"(< {h0} 0)"] + avoid[1:]
+            helped = keep + [f"(<= 0 {h0})", f"(not (= {h0} {s[0]}))" if ok else "true",
+                             disj([self.enabled(s[0], h0), level(j + 1)])]
+            return conj([f"(<= {r1} |prank-max|)",
+                         disj([f"(> {r1} {r0})", conj(shun), conj(helped)])])
+
+        return conj([inv, level(0)])
 
     def _steps(self, s: Triple, claims: Mapping[Triple, Claim]) -> list[str]:
         """The negated conditions of every transition out of triple ``s``."""
@@ -273,7 +325,7 @@ class PropertyCertificates:
                 if lits == "false":
                     continue
                 there = self._target(s, (mv.target, o2, n2), claims, mv.budget == "retry",
-                                     True, after)
+                                     True, after, mv.outcome is Outcome.OK)
                 found.append(conj([here, mv.name, lits, f"(not {there})"]))
         return found
 
@@ -300,12 +352,25 @@ class PropertyCertificates:
             out.append(f"{_PINV}{t[0]} {t[1]} {t[2]}| ({p}) Bool {c.inv})")
             out.append(f"{_PRANK}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.rank})")
             out.append(f"{_PACC}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.acc})")
+            if self.fair:
+                out.append(f"{_PFAIR}{t[0]} {t[1]} {t[2]}| ({p}) Int {c.fair})")
+                for j, (rank, help_) in enumerate(c.inner, 1):
+                    out.append(f"(define-fun |prank{j} {t[0]} {t[1]} {t[2]}| ({p}) Int {rank})")
+                    out.append(f"(define-fun |pfair{j} {t[0]} {t[1]} {t[2]}| ({p}) Int {help_})")
         return out
 
     def chunks(self, claims: Mapping[Triple, Claim], rmax: int
                ) -> list[tuple[str, list[str], list[tuple[str, str]]]]:
         """``(title, definitions, [(label, negated formula)])`` per chunk, in file order."""
         out: list[tuple[str, list[str], list[tuple[str, str]]]] = []
+        if self.fair:  # the checks' shape follows which claims are stated, never their text
+            depths = {len(c.inner) for c in claims.values()}
+            if any(not c.fair for c in claims.values()) or len(depths) > 1:
+                raise ValueError("fair-run claims with no pfair, or with different numbers "
+                                 "of inner levels")
+            self.depth = depths.pop() if depths else 0
+        elif any(c.fair or c.inner for c in claims.values()):
+            raise ValueError("a fairness ranking for an obligation judged on all runs")
         start = self.mission.start.id
         init = self._initiation(claims)
         firsts = sorted(t for t in claims if t[0] == start and t[1] == NONE)
@@ -391,14 +456,15 @@ def _render_free(free: set[str]) -> str:
 
 
 def certify(product: Product, formula: ltl.Formula, deadline: float | None = None,
-            cubes: dict[tuple[object, ...], str] | None = None
+            cubes: dict[tuple[object, ...], str] | None = None, fair: bool = False
             ) -> tuple[Certificate | None, str]:
     """The certificate of an empty product (None with why when the claims cannot be stated,
     or when ``deadline``, a ``time.perf_counter()`` reading, passes while it is built).
     ``cubes``: merged-cube formulas already written for this mission (a cache the caller
-    shares between the obligations of one mission: their triples often reach the same sets)."""
+    shares between the obligations of one mission: their triples often reach the same sets).
+    ``fair``: the product has no *fair* accepting run; the certificate is a fairness ranking."""
     try:
-        pc = PropertyCertificates(product.mission, formula, product.aut)
+        pc = PropertyCertificates(product.mission, formula, product.aut, fair=fair)
         pc.deadline = deadline
         if cubes is not None:
             pc.cubes = cubes
@@ -407,10 +473,14 @@ def certify(product: Product, formula: ltl.Formula, deadline: float | None = Non
     except ValueError as exc:
         return None, str(exc)
     n = len(product.pairs)
+    how = ("retries are finitely many; otherwise the rank never falls and a run that keeps it "
+           "avoids acceptance set acc")
+    if fair:
+        how += (", or (a level with a helpful row h) never takes h's Success and comes back to "
+                "a state where it is possible: an unfair run")
     return Certificate(KIND, scripts, (
         f"{n} product states claimed by {len(claims)} (row, outcome, node) invariants",
-        "retries are finitely many; otherwise the rank never falls and a run that keeps it "
-        "avoids acceptance set acc")), ""
+        how)), ""
 
 
 def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Claim], int]:
@@ -441,6 +511,8 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
     rank_of: list[int] = [0] * len(triple)
     linear: dict[Triple, tuple[str, int]] = {}
     acc_of: list[int] = [0] * len(triple)
+    helpful: list[int] = [-1] * len(triple)  # a fair-run level's helpful row (-1: it avoids)
+    inner: list[list[tuple[int, int]]] = [[] for _ in triple]  # (rank, helpful) of levels 1..
     base = 0
     for comp in comps:
         cyclic = len(comp) > 1 or comp[0] in tsucc[comp[0]]
@@ -468,23 +540,46 @@ def _claims(pc: PropertyCertificates, product: Product) -> tuple[dict[Triple, Cl
             cyc = len(sub) > 1 or sub[0] in succ[sub[0]]
             k = _avoided(product, {product.pairs[i][1] for i in sub}) if cyc else 0
             if k is None:
-                raise ValueError("a budget-free cycle of the product meets every acceptance "
-                                 "set (the product is not empty)")
+                got_fair = (_fair_levels(product, frozenset(sub), succ, pc.watch)
+                            if pc.fair else None)
+                if got_fair is None:
+                    raise ValueError(
+                        "a budget-free cycle of the product meets every acceptance set"
+                        + (f" and no row's fairness breaks it in {MAX_LEVELS} levels"
+                           if pc.fair else
+                           " (the product is not empty)"))
+                h, deeper, shunned = got_fair
+                for i in sub:
+                    rank_of[i], helpful[i], inner[i] = base, h, deeper[i]
+                    acc_of[i] = shunned.get(i, 0)
+                base += 1
+                continue
             for i in sub:
                 rank_of[i], acc_of[i] = base, k
             base += 1
     domains: list[Sequence[Value]] = [v.domain() for v in pc.mission.variables]
+    depth = max((len(x) for x in inner), default=0)
+    padded = [x + [(0, -1)] * (depth - len(x)) for x in inner]
+    columns = [([x[j][0] for x in padded], [x[j][1] for x in padded]) for j in range(depth)]
+    base = max([base] + [r + 1 for x in inner for r, _ in x])  # |prank-max| bounds them too
     claims: dict[Triple, Claim] = {}
     for t, ids in members.items():
         pc.watch()
         doms = domains + [range(0, (pc.mission.row(b).retries or 0) + 1)
                           for b in pc.carried[t[0]]]
         inv = _cubes(pc, t[0], [point[i] for i in ids], doms)
+        fair = ""
+        levels: tuple[tuple[str, str], ...] = ()
+        if pc.fair:
+            fair = _valued(pc, t[0], ids, point, helpful, doms)
+            levels = tuple((_valued(pc, t[0], ids, point, ranks_j, doms),
+                            _valued(pc, t[0], ids, point, helps_j, doms))
+                           for ranks_j, helps_j in columns)
         if t in linear:
-            claims[t] = Claim(inv, linear[t][0], str(linear[t][1]))
+            claims[t] = Claim(inv, linear[t][0], str(linear[t][1]), fair, levels)
             continue
         claims[t] = Claim(inv, _valued(pc, t[0], ids, point, rank_of, doms),
-                          _valued(pc, t[0], ids, point, acc_of, doms))
+                          _valued(pc, t[0], ids, point, acc_of, doms), fair, levels)
     return claims, max(base - 1, 0)
 
 
@@ -529,6 +624,56 @@ def _linear(pc: PropertyCertificates, product: Product, comp: Sequence[Triple],
                 d = f"(- {_int(hi)} {x})" if sign < 0 else f"(- {x} {_int(lo)})"
                 terms = {t: f"(+ {base + pos[t]} (* {width} {d}))" for t in comp}
                 return terms, accs, width * (hi - lo + 1)
+    return None
+
+
+def _fair_levels(product: Product, sub: frozenset[int], succ: Mapping[int, Sequence[int]],
+                 watch: Callable[[], None], depth: int = 0
+                 ) -> tuple[int, dict[int, list[tuple[int, int]]], dict[int, int]] | None:
+    """A fairness ranking of a budget-free SCC ``sub`` of product states that meets every
+    acceptance set (the Streett refinement, one helpful row per round): a row ``h`` entered
+    in ``sub`` where its Success is possible (``E``, its enabled states) with no Success
+    inside ``sub``; without ``E`` the rest splits into SCCs, ranked in topological order on
+    the next level (``E`` above them all); each cyclic one avoids an acceptance set or is
+    ranked the same way, one level deeper. Returns ``h``, per state the (rank, helpful row)
+    of the deeper levels, and the avoided set of the states whose innermost level avoids one;
+    None when no choice of rows works (then the SCC has a fair accepting run) or past
+    :data:`MAX_LEVELS`. ``watch`` raises past the deadline."""
+    if depth >= MAX_LEVELS:
+        return None
+    watch()
+    g = product.graph
+    enabled: dict[int, set[int]] = {}
+    succeeded: set[int] = set()
+    for i in sub:
+        s = product.pairs[i][0]
+        row = g.labels[s][0].row
+        if g.ok_possible[s]:
+            enabled.setdefault(row, set()).add(i)
+        if any(o is Outcome.OK and j in sub for j, o in product.succ[i]):
+            succeeded.add(row)
+    for h in sorted(set(enabled) - succeeded):
+        rest = sub - enabled[h]
+        rsucc = {i: [j for j in succ[i] if j in rest] for i in rest}
+        comps = list(reversed(strongly_connected(sorted(rest), rsucc)))
+        deeper: dict[int, list[tuple[int, int]]] = {i: [(len(comps), -1)] for i in enabled[h]}
+        accs: dict[int, int] = {}
+        for k, comp in enumerate(comps):
+            cyclic = len(comp) > 1 or comp[0] in rsucc[comp[0]]
+            avoid = _avoided(product, {product.pairs[i][1] for i in comp}) if cyclic else 0
+            if avoid is not None:
+                for i in comp:
+                    deeper[i], accs[i] = [(k, -1)], avoid
+                continue
+            got = _fair_levels(product, frozenset(comp), rsucc, watch, depth + 1)
+            if got is None:
+                break
+            h2, below, inner_accs = got
+            for i in comp:
+                deeper[i] = [(k, h2)] + below[i]
+            accs.update(inner_accs)
+        else:
+            return h, deeper, accs
     return None
 
 
@@ -590,11 +735,11 @@ def _valued(pc: PropertyCertificates, row: int, ids: Sequence[int],
     for i in ids:
         by.setdefault(value[i], []).append(point[i])
     if len(by) == 1:
-        return str(next(iter(by)))
+        return _int(next(iter(by)))
     keys = sorted(by)
-    term = str(keys[-1])
+    term = _int(keys[-1])
     for k in reversed(keys[:-1]):
-        term = f"(ite {_cubes(pc, row, by[k], doms)} {k} {term})"
+        term = f"(ite {_cubes(pc, row, by[k], doms)} {_int(k)} {term})"
     return term
 
 
@@ -613,21 +758,29 @@ def read_claims(text: str) -> tuple[dict[Triple, Claim], int] | None:
                 return None
             rmax = int(body)
             continue
-        for prefix, key in ((_PINV, "inv"), (_PRANK, "rank"), (_PACC, "acc")):
-            if not line.startswith(prefix):
-                continue
-            m = _HEAD.match(line[len(prefix):])
-            if m is None or not claim_is_term(m.group(6)):
-                return None
-            t = (int(m.group(1)), m.group(2), int(m.group(3)))
-            got = parts.setdefault(t, {})
-            if got.setdefault(key, m.group(6)) != m.group(6):
-                return None
+        kind = _ANY.match(line)
+        if kind is None:
+            continue
+        m = _HEAD.match(line[kind.end():])
+        if m is None or not claim_is_term(m.group(6)):
+            return None
+        if (m.group(5) == "Bool") != (kind.group(1) == "pinv"):
+            return None
+        t = (int(m.group(1)), m.group(2), int(m.group(3)))
+        got = parts.setdefault(t, {})
+        key = kind.group(1) + (kind.group(2) or "")
+        if got.setdefault(key, m.group(6)) != m.group(6):
+            return None
     claims = {}
     for t, got in parts.items():
-        if set(got) != {"inv", "rank", "acc"} or t[1] not in OUTCOME_VALUES:
+        depth = sum(1 for k in got if k.startswith("prank") and k != "prank")
+        inner = [f"{a}{j}" for j in range(1, depth + 1) for a in ("prank", "pfair")]
+        want = {"pinv", "prank", "pacc"} | ({"pfair"} if "pfair" in got else set()) | set(inner)
+        if set(got) != want or (inner and "pfair" not in got) or t[1] not in OUTCOME_VALUES:
             return None
-        claims[t] = Claim(got["inv"], got["rank"], got["acc"])
+        claims[t] = Claim(got["pinv"], got["prank"], got["pacc"], got.get("pfair", ""),
+                          tuple((got[f"prank{j}"], got[f"pfair{j}"])
+                                for j in range(1, depth + 1)))
     if rmax is None:
         return None
     return claims, rmax
@@ -639,9 +792,9 @@ def read_claims(text: str) -> tuple[dict[Triple, Claim], int] | None:
 def _pc_for(mission: Mission, obligation: str) -> PropertyCertificates | None:
     from proofs.property_check import obligations
 
-    for ob in obligations(mission):  # a fair one's certificate is its all-runs argument
+    for ob in obligations(mission):  # a fair one's certificate is a fairness ranking
         if ob.name == obligation:
-            return PropertyCertificates(mission, ob.formula)
+            return PropertyCertificates(mission, ob.formula, fair=ob.fair)
     return None
 
 
