@@ -18,8 +18,8 @@ import pytest
 from backends.binding import load_binding
 from backends.bound import find_binding
 from backends.mujoco_campaign import replay_run
+from campaigns.world_campaign import WorldRun
 from planner.verification import verify
-from planner.world_campaign import WorldRun
 from primitives.manipulation.motion_player import MotionPlayer
 from sim.world_loader import load_world, resolve_world_path
 from spec.bundled import resolve_mission_path
@@ -45,6 +45,12 @@ def test_run_48_the_grip_holds_through_the_pull() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.xfail(strict=False, reason=(
+    "issue 16, session 6: after merging main (25 commits, among them MOVE_TO's sighting gate "
+    "and localisation changes) the replay of run 48 reaches its PICK_OUT differently and the "
+    "grip holds without the firm-up too (PICK_OUT ok in 12.9 s), so this control no longer "
+    "plants run 48's weak grip; not diagnosed which change. It needs a scene that reproduces "
+    "the weak grip directly (thumb 15 N, fingers opposite 8 and 5 N) instead of a replay"))
 def test_control_run_48_without_the_firm_up_loses_the_book(
         monkeypatch: pytest.MonkeyPatch) -> None:
     """The planted bug: the grip left as the position offsets made it (no firming up). The
