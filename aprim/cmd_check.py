@@ -15,6 +15,7 @@ __all__ = ["add_check"]
 
 def _cmd_check(args: argparse.Namespace) -> int:
     from spec.bundled import resolve_mission_path
+    from spec.gc_pause import gc_paused
     from spec.loader import load_mission
     from spec.yaml_source import LoadTimedOut
 
@@ -22,7 +23,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
     deadline = None if args.timeout is None else t0 + args.timeout
     path = resolve_mission_path(args.mission)
     try:
-        mission = load_mission(path, deadline)
+        with gc_paused():  # a large table is ~10^6 long-lived acyclic objects (issue #20)
+            mission = load_mission(path, deadline)
     except LoadTimedOut as exc:
         return _timed_out_loading(str(path), args, exc.line)
     target = None if args.out is None else claim_output_dir(args.out, force=args.force)

@@ -66,6 +66,10 @@ class ValueChecker:
         self.sets = {r.id: vg.values_at(r.id) for r in self.mission.rows}
         self.certs = ValueCertificates(self.mission, safety.graph, self.sets)
         self._stuck: dict[tuple[object, ...], str] = {}
+        # replays of the last graph asked about (refinement's first round re-tries the
+        # paths the caller just tried on the counter-free graph): graph, path -> trace
+        self._replayed: tuple[ValueGraph | None, dict[tuple[object, ...], Trace | None]] = (
+            None, {})
 
     # ------------------------------------------------------------ traces
 
@@ -81,12 +85,22 @@ class ValueChecker:
         if loop is not None:
             loop_start = len(ids) - 1
             ids = ids + list(loop) + [node]
+        if self._replayed[0] is not g:
+            self._replayed = (g, {})
+        memo = self._replayed[1]
+        key = (loop_start, *ids)
+        if key not in memo:
+            memo[key] = self._replay(g, ids, loop_start)
+        return memo[key]
+
+    def _replay(self, g: ValueGraph, ids: Sequence[int], loop_start: int | None
+                ) -> Trace | None:
         facts: list[Fact] = [(g.nodes[i][0], g.nodes[i][1], g.known_spent(i)) for i in ids]
         got = follow(self.sem, facts, loop_start)
         if got is None:
             return None
         states, outcomes = got
-        why = None if loop is not None else self.sem.stuck(states[-1])
+        why = None if loop_start is not None else self.sem.stuck(states[-1])
         return make_trace(self.sem, states, outcomes, loop_start=loop_start,
                           stuck=why.message if why else None)
 

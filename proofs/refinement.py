@@ -108,7 +108,7 @@ def refine(mission: Mission, images: Images, scc_of: dict[int, int], start: Valu
             return Refined(None, rounds=rounds)
         tracked |= new
         vg = ValueGraph(mission, images, max_nodes=max_nodes, deadline=deadline,
-                        tracked=sorted(tracked), scc_of=scc_of)
+                        tracked=sorted(tracked), scc_of=scc_of, base=vg)
         if not vg.complete:
             return Refined(None, rounds=rounds)
         hits = [i for r in sorted(rows) for i in vg.by_row.get(r, ()) if bad(vg, i)]

@@ -79,11 +79,21 @@ class Images:
         """Every value vector ``outcome`` can leave (empty when it is impossible); memoised
         per row shape (rows with the same contracts share answers: a table of repeated
         blocks asks each question once per block shape, not once per row)."""
+        return self.shaped(self.shape(row, outcome), row, outcome, values)
+
+    def shape(self, row: Row, outcome: Outcome) -> int:
+        """The number of ``outcome``'s row shape (rows alike: the same
+        :func:`~proofs.structure.contract_signature`)."""
         shape = self._shape_ids.get((row.id, outcome))
         if shape is None:
             sig = contract_signature(row, outcome)
             shape = self._shape_of.setdefault(sig, len(self._shape_of))
             self._shape_ids[(row.id, outcome)] = shape
+        return shape
+
+    def shaped(self, shape: int, row: Row, outcome: Outcome, values: tuple[Value, ...]
+               ) -> tuple[tuple[Value, ...], ...]:
+        """:meth:`targets` with ``shape`` = :meth:`shape` of (row, outcome) already known."""
         key = (shape, values)
         got = self._targets.get(key)
         if got is None:
@@ -173,6 +183,38 @@ def missing_successor(row: Row, outcome: Outcome) -> bool:
     return False
 
 
+_OUTCOMES = tuple(Outcome)
+#: the outcome each counter-free edge kind belongs to (see :func:`_moves`)
+_OUTCOME = {EdgeKind.OK: Outcome.OK, EdgeKind.FAIL: Outcome.FAIL, EdgeKind.RETRY: Outcome.FAIL,
+            EdgeKind.EXHAUSTED: Outcome.FAIL, EdgeKind.GIVEUP: Outcome.GIVEUP}
+
+
+class _Reuse:
+    """Rows whose edges a refined :class:`ValueGraph` copies from its base graph, and how
+    the base's spent tuples map onto the refined graph's."""
+
+    __slots__ = ("_width", "embedded", "places", "rows")
+
+    def __init__(self, rows: frozenset[int], places: tuple[int, ...], width: int) -> None:
+        #: ``places[k]``: where the base's k-th tracked budget sits in the refined tuple
+        self.rows, self.places, self._width = rows, places, width
+        #: base spent tuple -> this graph's (filled by :meth:`embed`)
+        self.embedded: dict[tuple[int, ...], tuple[int, ...]] = {}
+
+    def __contains__(self, row_id: int) -> bool:
+        return row_id in self.rows
+
+    def embed(self, old: tuple[int, ...]) -> tuple[int, ...]:
+        """A base spent tuple as this graph's (the newly tracked budgets at 0)."""
+        got = self.embedded.get(old)
+        if got is None:
+            new = [0] * self._width
+            for p, n in zip(self.places, old):
+                new[p] = n
+            got = self.embedded[old] = tuple(new)
+        return got
+
+
 class ValueGraph:
     """Breadth-first exploration of the counter-free graph from the initial state.
 
@@ -190,7 +232,8 @@ class ValueGraph:
 
     def __init__(self, mission: Mission, images: Images, *, max_nodes: int,
                  deadline: float | None = None, tracked: Sequence[int] = (),
-                 scc_of: Mapping[int, int] | None = None) -> None:
+                 scc_of: Mapping[int, int] | None = None,
+                 base: ValueGraph | None = None) -> None:
         self.mission, self.images = mission, images
         self.tracked = tuple(sorted(tracked))
         self._scc_of = scc_of
@@ -204,16 +247,25 @@ class ValueGraph:
         self.maybe_stuck: list[int] = []  # nodes stuck for some counter values
         self.complete = True
         self.timed_out = False
-        moves = {r.id: _moves(mission, r) for r in mission.rows if not r.terminal}
+        # searches asked twice (refinement's first round repeats its caller's): memoised
+        self._paths: dict[tuple[str, frozenset[int], frozenset[EdgeKind]], list[int] | None] = {}
+        reuse = self._reusable(base)
         pos = {b: k for k, b in enumerate(self.tracked)}
         zero = (0,) * len(self.tracked)
         start: Node = (mission.start.id, tuple(v.init for v in mission.variables))
         self._add(start, zero, None)
         queue = deque([0])
         popped = 0
+        # per row: the row, its pre, and per outcome its shape (for Images) and edges
+        plans = {r.id: (r, r.pre.expr if r.pre is not None else None,
+                        tuple((o, images.shape(r, o), edges[o], missing_successor(r, o))
+                              for o in _OUTCOMES))
+                 for r in mission.rows if not r.terminal for edges in (_moves(mission, r),)}
+        ids, nodes, spents, succs = self.ids, self.nodes, self.spent, self.succ
+        embedded = reuse.embedded if reuse is not None else {}
         while queue:
             popped += 1
-            if len(self.nodes) > max_nodes:
+            if len(nodes) > max_nodes:
                 self.complete = False
                 break
             if deadline is not None and popped % 128 == 0 \
@@ -221,20 +273,37 @@ class ValueGraph:
                 self.complete, self.timed_out = False, True
                 break
             i = queue.popleft()
-            row_id, values = self.nodes[i]
-            spent = self.spent[i]
-            row = mission.row(row_id)
-            if row.terminal:
+            row_id, values = nodes[i]
+            spent = spents[i]
+            plan = plans.get(row_id)
+            if plan is None:  # GOAL, GIVEUP
                 continue
-            stuck = row.pre is not None and not images.holds(row.pre.expr, values)
+            out = succs[i]
+            if reuse is not None and row_id in reuse:
+                # the same node of ``base`` has the same edges (see _reusable)
+                assert base is not None
+                old = base.ids[(row_id, values, tuple(spent[p] for p in reuse.places))]
+                for j, kind in base.succ[old]:
+                    was = base.spent[j]
+                    dst, vec = base.nodes[j]
+                    key = (dst, vec, embedded.get(was) or reuse.embed(was))
+                    got = ids.get(key)
+                    if got is None:
+                        got = self._new(key, (i, _OUTCOME[kind]))
+                        queue.append(got)
+                    out.append((got, kind))
+                if old in base.stuck_nodes:
+                    self.maybe_stuck.append(i)
+                continue
+            row, pre, outcomes = plan
+            stuck = pre is not None and not images.holds(pre, values)
             possible = False
             k = pos.get(row_id)
-            for outcome in Outcome:
-                vecs = images.targets(row, outcome, values)
+            for outcome, shape, edges, missing in outcomes:
+                vecs = images.shaped(shape, row, outcome, values)
                 if not vecs:
                     continue
                 possible = True
-                edges = moves[row_id][outcome]
                 after = spent
                 if k is not None and outcome is Outcome.FAIL:
                     assert row.retries is not None
@@ -247,21 +316,47 @@ class ValueGraph:
                             if row.exhausted is not None else ()
                         stuck = stuck or row.exhausted is None
                 else:
-                    stuck = stuck or missing_successor(row, outcome)
+                    stuck = stuck or missing
                 for kind, dst in edges:
                     nxt = after if not self.tracked or scc_of is None \
                         or scc_of[dst] == scc_of[row_id] else zero
                     for vec in vecs:
-                        j, new = self._add((dst, vec), nxt, (i, outcome))
-                        self.succ[i].append((j, kind))
-                        if new:
-                            queue.append(j)
+                        key = (dst, vec, nxt)
+                        got = ids.get(key)
+                        if got is None:
+                            got = self._new(key, (i, outcome))
+                            queue.append(got)
+                        out.append((got, kind))
             if stuck or not possible:
                 self.maybe_stuck.append(i)
-        self.stuck_nodes = frozenset(self.maybe_stuck)
+        self.stuck_nodes: frozenset[int] = frozenset(self.maybe_stuck)
         self.by_row: dict[int, list[int]] = {}
         for i, (row_id, _) in enumerate(self.nodes):
             self.by_row.setdefault(row_id, []).append(i)
+
+    def _reusable(self, base: ValueGraph | None) -> _Reuse | None:
+        """What of ``base`` (a complete graph of the same mission tracking a subset of these
+        budgets) this graph can copy: the edges of every row whose SCC has no budget tracked
+        here but not there. Such a node's spent counters are ``base``'s (a newly tracked
+        budget is 0 outside its own SCC, and entering an SCC resets it), its successors are
+        computed from the same values and counters, so they are ``base``'s in the same
+        order: the graph is the one a fresh exploration builds, node for node."""
+        if base is None:
+            return None
+        if not base.complete or base.mission is not self.mission \
+                or not set(base.tracked) <= set(self.tracked) \
+                or (base.tracked and base._scc_of is not self._scc_of):
+            raise ValueError("base must be a complete graph of the same mission whose "
+                             "tracked budgets are a subset of these")
+        scc_of = self._scc_of
+        fresh = set(self.tracked) - set(base.tracked)
+        if fresh and scc_of is None:
+            raise ValueError("tracked budgets need the rows' SCCs (scc_of)")
+        touched = {scc_of[b] for b in fresh} if scc_of is not None else set()
+        rows = frozenset(r.id for r in self.mission.rows
+                         if scc_of is None or scc_of[r.id] not in touched)
+        where = {b: k for k, b in enumerate(self.tracked)}
+        return _Reuse(rows, tuple(where[b] for b in base.tracked), len(self.tracked))
 
     def _add(self, node: Node, spent: tuple[int, ...], parent: tuple[int, Outcome] | None
              ) -> tuple[int, bool]:
@@ -269,13 +364,18 @@ class ValueGraph:
         got = self.ids.get(key)
         if got is not None:
             return got, False
+        return self._new(key, parent), True
+
+    def _new(self, key: tuple[int, tuple[Value, ...], tuple[int, ...]],
+             parent: tuple[int, Outcome] | None) -> int:
+        """A node not seen yet (``key``: row, values, spent)."""
         i = len(self.nodes)
         self.ids[key] = i
-        self.nodes.append(node)
-        self.spent.append(spent)
+        self.nodes.append((key[0], key[1]))
+        self.spent.append(key[2])
         self.parent.append(parent)
         self.succ.append([])
-        return i, True
+        return i
 
     def values_at(self, row: int) -> list[tuple[Value, ...]]:
         """The distinct value vectors reached at ``row`` (whatever the tracked budgets)."""
@@ -299,6 +399,14 @@ class ValueGraph:
     def path_avoiding(self, targets: set[int], avoid: frozenset[EdgeKind]) -> list[int] | None:
         """A shortest path of node ids from the start to a node of ``targets`` that uses no
         edge of the kinds in ``avoid`` (e.g. exhausted edges, which need a spent budget)."""
+        key = ("avoiding", frozenset(targets), avoid)
+        if key not in self._paths:
+            self._paths[key] = self._path_avoiding(targets, avoid)
+        got = self._paths[key]
+        return None if got is None else list(got)
+
+    def _path_avoiding(self, targets: set[int], avoid: frozenset[EdgeKind]
+                       ) -> list[int] | None:
         parent: dict[int, int | None] = {0: None}
         todo = deque([0])
         while todo:
@@ -318,6 +426,13 @@ class ValueGraph:
         """A path of node ids from the start to a node of ``targets`` that uses as few edges
         of the kinds in ``costly`` as possible (0-1 breadth-first search): with exhausted
         edges costly, the path a budget most likely allows."""
+        key = ("fewest", frozenset(targets), costly)
+        if key not in self._paths:
+            self._paths[key] = self._path_fewest(targets, costly)
+        got = self._paths[key]
+        return None if got is None else list(got)
+
+    def _path_fewest(self, targets: set[int], costly: frozenset[EdgeKind]) -> list[int] | None:
         cost: dict[int, int] = {0: 0}
         parent: dict[int, int | None] = {0: None}
         todo: deque[int] = deque([0])

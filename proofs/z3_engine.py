@@ -32,6 +32,7 @@ from proofs.termination import CycleResult, TerminationChecker
 from proofs.valuesets import Images, ValueGraph
 from proofs.verdict import Certificate, Status, Trace, Verdict
 from spec.expr import Expr
+from spec.gc_pause import gc_paused
 from spec.model import Mission, Row, RowKind
 from spec.semantics import EnumerationLimit, Semantics
 
@@ -76,6 +77,12 @@ class _Clock:
 
 
 def check_z3(mission: Mission, *, timeout: float | None = None) -> Z3Result:
+    """Every obligation of ``mission`` but the temporal properties (see the module)."""
+    with gc_paused():  # millions of long-lived acyclic objects on large tables
+        return _check_z3(mission, timeout)
+
+
+def _check_z3(mission: Mission, timeout: float | None) -> Z3Result:
     clock = _Clock(timeout)
     enc = Encoding(mission)
     graph = RowGraph(mission)
