@@ -38,12 +38,15 @@ def _cmd_recheck(args: argparse.Namespace) -> int:
         if t.skipped:
             print(f"  SKIPPED {t.solver}: {t.skipped}")
         else:
-            print(f"  {t.solver}: {t.unsat} of {result.checks} checks unsat "
-                  f"({result.scripts} scripts)")
+            print(f"  {t.solver}: {t.unsat} of {result.checks} stand-alone checks unsat "
+                  f"({result.standalone} scripts)")
     for p in result.problems:
         print(f"  REJECTED {p}")
     print(f"  {result.standalone} stand-alone problems (the mission's own transition "
           f"relation), {result.scripts - result.standalone} engine scripts")
+    for name in result.engine_only:
+        print(f"  NOT STAND-ALONE {name}: rests on the engine's own scripts; they were solved, "
+              "but nothing ties them to this mission, so they are not counted as re-checked")
     verdict = "ACCEPTED" if result.accepted else "REJECTED"
     print(f"{verdict}: {result.scripts} certificate scripts of {mission.name} in {out} "
           f"({result.seconds:.2f} s)")

@@ -203,8 +203,12 @@ class RecheckResult:
     scripts: int
     tallies: tuple[SolverTally, ...]
     seconds: float
-    checks: int = 0  # check-sat commands over every script
+    checks: int = 0  # check-sat commands of the stand-alone problems
     standalone: int = 0  # scripts that are stand-alone problems (the rest: engine scripts)
+    #: obligations resting (in part) on engine scripts: solved too (a sat one still rejects),
+    #: but nothing ties an engine script to the mission, so they are not counted as
+    #: re-checked evidence (``checks``, each tally's ``unsat``)
+    engine_only: tuple[str, ...] = ()
 
     def exit_code(self) -> int:
         return 0 if self.accepted else 1
@@ -236,6 +240,7 @@ def recheck_dir(out: Path, mission: Mission, *, solvers: Sequence[str] = ("z3", 
     assembler = Assembler(mission)
     prelude = "(set-logic ALL)\n" + assembler.rel.prelude()
     jobs: list[Job] = []
+    engine: set[str] = set()
     for name, entry in sorted(obligations.items()):
         if not isinstance(entry, dict) or "kind" not in entry:
             continue  # proved without a certificate (well-formed, a witness, nothing to check)
@@ -264,10 +269,12 @@ def recheck_dir(out: Path, mission: Mission, *, solvers: Sequence[str] = ("z3", 
                     jobs.append(job)
             else:
                 jobs.append(Job(file.name, text, ("the script",), shared=False))
+                engine.add(name)
     if not jobs and not problems:
         problems.append("no certificate script to re-check")
     tallies = []
-    checks = sum(len(j.labels) for j in jobs)
+    checks = sum(len(j.labels) for j in jobs if j.shared)
+    engine_files = {j.file for j in jobs if not j.shared}
     for solver in solvers:
         if solver == "cvc5":
             from proofs.crosscheck import cvc5_available
@@ -278,11 +285,13 @@ def recheck_dir(out: Path, mission: Mission, *, solvers: Sequence[str] = ("z3", 
                 continue
         bad = run_batch(solver, prelude, jobs, timeout)
         failed = tuple((f"{file} ({label})", answer) for file, label, answer in bad)
-        tallies.append(SolverTally(solver, checks - len(failed), failed))
+        alone_failed = sum(file not in engine_files for file, _label, _answer in bad)
+        tallies.append(SolverTally(solver, checks - alone_failed, failed))
     for t in tallies:
         problems += [f"{t.solver}: {file} answered {answer}" for file, answer in t.failed]
     return RecheckResult(not problems, tuple(problems), len(jobs), tuple(tallies),
-                         time.perf_counter() - t0, checks, sum(j.shared for j in jobs))
+                         time.perf_counter() - t0, checks, sum(j.shared for j in jobs),
+                         tuple(sorted(engine)))
 
 
 def _standalone_job(assembler: Assembler, obligation: str, kind: str, digest: str, file: str,

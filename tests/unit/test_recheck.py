@@ -253,3 +253,25 @@ def test_a_proof_without_a_claim_keeps_the_engines_scripts(tmp_path: Path) -> No
         (tmp_path / name).write_text(text)
     got = recheck_dir(tmp_path, mission, solvers=("z3",))
     assert got.accepted, got.problems
+    # solved, but said plainly not to be stand-alone evidence, and not counted as re-checked
+    assert got.engine_only == ("goal",)
+    assert got.tallies[0].unsat == got.checks
+    assert got.checks == sum(s["checks"] for e in json.loads(files[MANIFEST])[
+        "obligations"].values() if isinstance(e, dict) for s in e.get("scripts", ())
+        if s["standalone"])
+    # control: the real directory has no such obligation
+    full = certificate_files(report)
+    assert all(e.get("standalone", True) for e in json.loads(full[MANIFEST])[
+        "obligations"].values())
+    # an engine script that is not unsat still rejects (its hash updated: the solver decides)
+    engine = next(s["file"] for s in goal["scripts"])
+    sat = "\n".join(line for line in (tmp_path / engine).read_text().split("\n")
+                    if not line.startswith("(assert"))
+    (tmp_path / engine).write_text(sat)
+    manifest = json.loads((tmp_path / MANIFEST).read_text())
+    for s in manifest["obligations"]["goal"]["scripts"]:
+        if s["file"] == engine:
+            s["sha256"] = hashlib.sha256(sat.encode()).hexdigest()
+    (tmp_path / MANIFEST).write_text(json.dumps(manifest))
+    again = recheck_dir(tmp_path, mission, solvers=("z3",))
+    assert not again.accepted and again.engine_only == ("goal",)
