@@ -23,6 +23,12 @@ check with budget refinement off as the baseline ("base s", "u" = some obligatio
 cap) and the ratio base / z3, SPIN and Storm on the same models, each in a child process
 killed at ``--tool-cap`` seconds, and per size how long a ``timeout=2`` check on the exact path
 takes to return.
+
+``--baseline DIR`` (with ``--hard``) also runs the same ``proofs.check(mission, timeout=cap)``
+from another checkout (e.g. main's) in a child process on the same table, one after the other,
+and prints its CPU and wall seconds and the ratio of CPU seconds (baseline / this checkout):
+on a shared machine the absolute figures move with the load, the ratio much less.
+``--no-exact-base`` skips the refinement-off check ("base s") and the exact-path timeout line.
 """
 
 from __future__ import annotations
@@ -153,8 +159,38 @@ def _capped(which: str, text: str, cap: float) -> str:
     return f"{time.perf_counter() - t0:.2f}s {got}"
 
 
+_BASELINE = """
+import sys, time
+sys.path[:0] = [{root!r}, {bench!r}]
+from hard_tables import hard_mission_text
+from spec.loader import load_mission_text
+from proofs import check
+m = load_mission_text(hard_mission_text({size}, {seed}, {case!r}), "bench.yaml")
+t0, c0 = time.perf_counter(), time.process_time()
+z = check(m, timeout={cap})
+print(time.perf_counter() - t0, time.process_time() - c0,
+      " ".join(f"{{v.obligation}}={{v.status.value}}" for v in z.verdicts[1:]))
+"""
+
+
+def _baseline(root: Path, size: int, seed: int, case: str, cap: float
+              ) -> tuple[float, float, str] | None:
+    """The same check from the checkout at ``root`` (a child process run from there):
+    wall s, CPU s, verdicts; None when it failed."""
+    code = _BASELINE.format(root=str(root), bench=str(root / "bench"), size=size, seed=seed,
+                            case=case, cap=cap)
+    got = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True,
+                         text=True, check=False)
+    if got.returncode != 0:
+        print(got.stderr[-2000:], file=sys.stderr)
+        return None
+    wall, cpu, verdicts = got.stdout.strip().split(" ", 2)
+    return float(wall), float(cpu), verdicts
+
+
 def hard(sizes: list[int], cap: float, tool_cap: float, seed: int,
-         cases: list[str] | None = None) -> None:
+         cases: list[str] | None = None, baseline: Path | None = None,
+         exact_base: bool = True) -> None:
     from hard_tables import CASES, hard_mission_text
 
     import proofs.safety as safety
@@ -203,17 +239,31 @@ def hard(sizes: list[int], cap: float, tool_cap: float, seed: int,
             seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
             verdicts = " ".join(f"{v.obligation}={v.status.value}" for v in z.verdicts[1:])
             exact_q = calls[0]
-            refinement.MAX_ROUNDS = 0
-            t0 = time.perf_counter()
-            b = check(mission, timeout=cap)
-            base = time.perf_counter() - t0
-            refinement.MAX_ROUNDS = rounds
-            base_cell = f"{base:.2f}" + ("u" if b.exit_code() == 3 else "")
+            base_cell, ratio = "-", "-"
+            if exact_base:
+                refinement.MAX_ROUNDS = 0
+                t0 = time.perf_counter()
+                b = check(mission, timeout=cap)
+                base = time.perf_counter() - t0
+                refinement.MAX_ROUNDS = rounds
+                base_cell = f"{base:.2f}" + ("u" if b.exit_code() == 3 else "")
+                ratio = f"{base / seconds:.1f}x"
             spin = _capped("spin", text, tool_cap) if tool_cap > 0 else "-"
             storm = _capped("storm", text, tool_cap) if tool_cap > 0 else "-"
             print(f"{len(mission.rows):>6} {case:<15} {seconds:>7.2f} {cpu:>6.2f} {exact_q:>7} "
-                  f"{base_cell:>7} {base / seconds:>6.1f}x  "
+                  f"{base_cell:>7} {ratio:>7}  "
                   f"{verdicts:<60} {spin:<28} {storm}", flush=True)
+            if baseline is not None:
+                got = _baseline(baseline, size, seed, case, cap)
+                if got is None:
+                    print(f"{'':>6} baseline {baseline}: failed", flush=True)
+                else:
+                    same = "same verdicts" if got[2] == verdicts else f"VERDICTS {got[2]}"
+                    print(f"{'':>6} baseline {baseline}: wall {got[0]:.2f} s, cpu "
+                          f"{got[1]:.2f} s; cpu ratio baseline / this = {got[1] / cpu:.2f}x; "
+                          f"{same}", flush=True)
+        if not exact_base:
+            continue
         # the whole-check timeout on the old exact path (refinement off): how far past it?
         mission = load_mission_text(hard_mission_text(size, seed, "budget-refuted"), "b.yaml")
         refinement.MAX_ROUNDS = 0
@@ -234,9 +284,14 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=7)
     parser.add_argument("--cases", nargs="*", default=None,
                         help="--hard: only these cases (default: all five)")
+    parser.add_argument("--baseline", type=Path, default=None, metavar="DIR",
+                        help="--hard: also run the same checks from the checkout DIR")
+    parser.add_argument("--no-exact-base", action="store_true",
+                        help="--hard: skip the refinement-off check (base s)")
     args = parser.parse_args()
     if args.hard:
-        hard(args.sizes, args.cap, args.tool_cap, args.seed, args.cases)
+        hard(args.sizes, args.cap, args.tool_cap, args.seed, args.cases,
+             args.baseline.resolve() if args.baseline else None, not args.no_exact_base)
         return
     print("z3 s: proofs.check with the z3 engine, certificates re-checked by a fresh z3 solver;"
           " (search s: the same without the re-check)")
