@@ -143,6 +143,7 @@ class _Builder:
         self.loader = loader
         self.deadline = deadline
         self.seen: set[int] = set()
+        self.constructed: dict[tuple[str, str], Scalar] = {}
 
     def build(self, node: yaml.Node, depth: int) -> YNode:
         loc = _loc(self.file, node)
@@ -176,13 +177,20 @@ class _Builder:
 
     def scalar(self, node: yaml.ScalarNode) -> YScalar:
         loc = _loc(self.file, node)
-        try:
-            value = self.loader.construct_object(node, deep=False)
-        except yaml.YAMLError as exc:
-            raise SpecError(loc, "", f"bad scalar: {exc}") from None
-        if not isinstance(value, (str, int, float, bool)) and value is not None:
-            # timestamps, binary: keep the text as written
-            value = str(node.value)
+        key = (node.tag, node.value)
+        if key in self.constructed:
+            value = self.constructed[key]
+        else:
+            try:
+                value = self.loader.construct_object(node, deep=False)
+            except yaml.YAMLError as exc:
+                raise SpecError(loc, "", f"bad scalar: {exc}") from None
+            if not isinstance(value, (str, int, float, bool)) and value is not None:
+                # timestamps, binary: keep the text as written
+                value = str(node.value)
+            # the same tag and text construct the same immutable value: a large table
+            # repeats most of its scalars (primitive names, row ids, small numbers)
+            self.constructed[key] = value
         return YScalar(value, loc, not node.style)  # libyaml: '', pure Python: None
 
 
