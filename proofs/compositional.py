@@ -29,13 +29,13 @@ from proofs.safety import BadFn, SafetyChecker, SafetyResult
 from proofs.smt_text import conj, disj, neg
 from proofs.structure import Edge, EdgeKind, elementary_cycles
 from proofs.termination import MAX_CYCLES, CycleResult, TerminationChecker
-from proofs.traces import Fact, follow, make_trace
+from proofs.traces import Fact, extend, make_trace
 from proofs.value_certificates import ValueCertificates
 from proofs.valuesets import ValueGraph, missing_successor
 from proofs.verdict import Certificate, Trace
 from spec.expr import Value
 from spec.model import Mission, Outcome, Row
-from spec.semantics import Semantics
+from spec.semantics import Semantics, State
 
 __all__ = ["ValueChecker"]
 
@@ -70,6 +70,8 @@ class ValueChecker:
         # paths the caller just tried on the counter-free graph): graph, path -> trace
         self._replayed: tuple[ValueGraph | None, dict[tuple[object, ...], Trace | None]] = (
             None, {})
+        self._followed: tuple[ValueGraph | None, tuple[int, ...], list[State],
+                              list[Outcome]] = (None, (), [], [])
 
     # ------------------------------------------------------------ traces
 
@@ -95,11 +97,35 @@ class ValueChecker:
 
     def _replay(self, g: ValueGraph, ids: Sequence[int], loop_start: int | None
                 ) -> Trace | None:
-        facts: list[Fact] = [(g.nodes[i][0], g.nodes[i][1], g.known_spent(i)) for i in ids]
-        got = follow(self.sem, facts, loop_start)
-        if got is None:
+        # paths tried one after the other share long prefixes: the states followed along
+        # the last one are reused up to where the two part (a state depends only on the
+        # facts up to it; ``proofs.traces.extend``)
+        last_ids, last_states, last_outcomes = self._followed[1:] \
+            if self._followed[0] is g else ((), [], [])
+        same = 0
+        for a, b in zip(ids, last_ids[:len(last_states)]):
+            if a != b:
+                break
+            same += 1
+        if same:
+            states, outcomes = last_states[:same], last_outcomes[:same - 1]
+        else:
+            start = self.sem.initial()
+            if not ids or g.nodes[ids[0]] != (start.row, start.values):
+                return None
+            states, outcomes = [start], []
+        facts: list[Fact] = [(g.nodes[i][0], g.nodes[i][1], g.known_spent(i))
+                             for i in ids[len(states):]]
+        facts = [(0, (), {})] * len(states) + facts  # the followed part is not read again
+        done = extend(self.sem, facts, states, outcomes)
+        self._followed = (g, tuple(ids), states, outcomes)
+        if done < len(ids):
             return None
-        states, outcomes = got
+        states, outcomes = list(states), list(outcomes)
+        if loop_start is not None:
+            if states[-1] != states[loop_start] or len(states) - 1 <= loop_start:
+                return None
+            states.pop()
         why = None if loop_start is not None else self.sem.stuck(states[-1])
         return make_trace(self.sem, states, outcomes, loop_start=loop_start,
                           stuck=why.message if why else None)

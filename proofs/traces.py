@@ -16,7 +16,8 @@ from spec.expr import Value
 from spec.model import Mission, Outcome
 from spec.semantics import EnumerationLimit, Semantics, State, Step
 
-__all__ = ["Fact", "bridge", "follow", "make_trace", "replay", "state_of", "trace_step"]
+__all__ = ["Fact", "bridge", "extend", "follow", "make_trace", "replay", "state_of",
+           "trace_step"]
 
 #: How many states :func:`bridge` may visit to close one gap between two facts.
 MAX_BRIDGE = 50_000
@@ -100,7 +101,23 @@ def follow(sem: Semantics, facts: Sequence[Fact],
         return None
     states = [state]
     outcomes: list[Outcome] = []
-    for row, values, known in facts[1:]:
+    if extend(sem, facts, states, outcomes) < len(facts):
+        return None
+    if loop_start is not None:
+        if states[-1] != states[loop_start] or len(states) - 1 <= loop_start:
+            return None
+        states.pop()
+    return states, outcomes
+
+
+def extend(sem: Semantics, facts: Sequence[Fact], states: list[State],
+           outcomes: list[Outcome]) -> int:
+    """Follow ``facts`` on from ``states`` (the states of ``facts[:len(states)]``, already
+    followed, with their outcomes), appending to both lists; the number of facts followed
+    (``len(facts)`` when every one is a successor of the one before). Each state depends only
+    on the facts up to it, so paths sharing a prefix can share its states."""
+    state = states[-1]
+    for row, values, known in facts[len(states):]:
         nxt = None
         for step in sem.steps_to(state, row, values):
             t = step.target
@@ -108,15 +125,11 @@ def follow(sem: Semantics, facts: Sequence[Fact],
                 nxt = step
                 break
         if nxt is None:
-            return None
+            return len(states)
         outcomes.append(nxt.outcome)
         state = nxt.target
         states.append(state)
-    if loop_start is not None:
-        if states[-1] != states[loop_start] or len(states) - 1 <= loop_start:
-            return None
-        states.pop()
-    return states, outcomes
+    return len(states)
 
 
 def _matches(sem: Semantics, state: State, fact: Fact) -> bool:

@@ -87,3 +87,31 @@ def test_gc_paused_restores_the_collector_state() -> None:
     with pytest.raises(RuntimeError), gc_paused():
         raise RuntimeError("inside")
     assert gc.isenabled()
+
+
+def test_replays_sharing_a_prefix_give_the_traces_of_replays_from_scratch() -> None:
+    """``ValueChecker.replay`` resumes from the states of the last path followed where the
+    two paths agree; each answer must be the one a replay from the initial state gives."""
+    from proofs.compositional import ValueChecker
+    from proofs.encoding import Encoding
+    from proofs.safety import SafetyChecker
+    from spec.semantics import Semantics
+
+    mission = load_mission_text(hard_mission_text(120, 3, "budget-refuted"), "hard.yaml")
+    safety = SafetyChecker(mission, Encoding(mission), RowGraph(mission), Semantics(mission),
+                           lambda: None)
+    vg = ValueGraph(mission, Images(mission), max_nodes=100_000)
+    shared = ValueChecker(safety, vg, max_nodes=100_000)
+    fresh = ValueChecker(safety, vg, max_nodes=100_000)
+    rng = random.Random(5)
+    bad = [i for i, (_row, values) in enumerate(vg.nodes) if values[1] == 3]
+    nodes = rng.sample(range(len(vg.nodes)), 40) + bad[:20]
+    rng.shuffle(nodes)
+    answers = []
+    for i in nodes:
+        got = shared.replay(i)
+        fresh._followed = (None, (), [], [])  # noqa: SLF001 - from the initial state
+        fresh._replayed = (None, {})  # noqa: SLF001
+        assert got == fresh.replay(i), i
+        answers.append(got is None)
+    assert any(answers) and not all(answers)  # both kinds were compared
