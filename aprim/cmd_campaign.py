@@ -199,7 +199,7 @@ def _sim_campaign(args: argparse.Namespace, mission: Mission, world: Any, bindin
 def _markov_goal(mission: Mission, plan: object) -> float | None:
     """P(GOAL) of the absorbing Markov chain under the campaign's fault plan (30 % Fail by
     default), or None when the plan is not a set of rates or the chain is too large."""
-    from proofs.markov import analyze
+    from proofs.analysis.markov import analyze
     from spec.rates import Rates
 
     plan = plan if plan is not None else Rates.failure(0.3)

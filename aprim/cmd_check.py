@@ -36,7 +36,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
     scripts: dict[str, str] = {}
     cut = False
     if target is not None:
-        from proofs.smtlib_export import ExportTimedOut
+        from proofs.export.smtlib import ExportTimedOut
 
         try:
             scripts = to_smtlib(mission, deadline)

@@ -1,5 +1,5 @@
 """``aprim export`` and ``aprim analyze``: the mission as a model for other tools, and its
-Markov-chain analysis (:mod:`proofs.export`, :mod:`proofs.markov`).
+Markov-chain analysis (:mod:`proofs.export`, :mod:`proofs.analysis.markov`).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ __all__ = ["add_analyze", "add_export"]
 def _cmd_export(args: argparse.Namespace) -> int:
     from proofs import check
     from proofs.export import export
-    from proofs.verdict import Status
+    from proofs.verdict import VerdictStatus
     from spec.bundled import resolve_mission_path
     from spec.loader import load_mission
 
@@ -31,7 +31,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
         claim_output_file(args.out)  # a directory or an unwritable folder: before any work
     if args.highlight is not None:
         report = check(mission)
-        refuted = [v for v in report.verdicts if v.status is Status.REFUTED and v.traces
+        refuted = [v for v in report.verdicts if v.status is VerdictStatus.REFUTED and v.traces
                    and args.highlight in ("", v.obligation)]
         if not refuted:
             raise SpecError(Location("--highlight"), "",
@@ -65,8 +65,8 @@ def add_export(sub: Subparsers) -> None:
 
 
 def _cmd_analyze(args: argparse.Namespace) -> int:
-    from proofs.markov import analyze
-    from proofs.rates import load_rates
+    from proofs.analysis.markov import analyze
+    from proofs.analysis.rates import load_rates
     from spec.bundled import resolve_mission_path
     from spec.loader import load_mission
 

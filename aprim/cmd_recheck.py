@@ -1,6 +1,6 @@
 """``aprim recheck DIR [MISSION]``: re-check a ``check --out`` directory's certificates with
 fresh solvers (z3 and cvc5), against the mission they must be about
-(:mod:`proofs.certificate_files`)."""
+(:mod:`proofs.evidence.certificate_files`)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ __all__ = ["add_recheck"]
 
 
 def _cmd_recheck(args: argparse.Namespace) -> int:
-    from proofs.certificate_files import MANIFEST, recheck_dir
+    from proofs.evidence.certificate_files import MANIFEST, recheck_dir
     from spec.bundled import resolve_mission_path
     from spec.loader import load_mission
 

@@ -34,7 +34,7 @@ from primitives.base import ActionPrimitive, Call, PrimitiveResult
 from primitives.navigation.move_params import MoveReport
 from primitives.navigation.move_to import MoveTo
 from primitives.perception.search import Search
-from sim.faults import FaultPlan
+from sim.faults import WorldFaults
 from sim.ground_truth import hand_grips_a_book
 from sim.injection import ForcedFailure, ForcedPattern, Injected, Injector
 from sim.known_map import known_map
@@ -155,7 +155,7 @@ class SimMission:
     """One simulated run of a bound mission (see the module docstring)."""
 
     def __init__(self, world: World, bound: BoundMission, *, seed: int = 0,
-                 faults: FaultPlan | None = None,
+                 faults: WorldFaults | None = None,
                  forced: tuple[ForcedFailure, ...] = (), pattern: ForcedPattern | None = None,
                  record_every: float | None = RECORD_EVERY,
                  video_size: tuple[int, int] = VIDEO_SIZE,

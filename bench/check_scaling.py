@@ -46,7 +46,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
 from proofs import check  # noqa: E402
-from proofs.explicit import check_explicit  # noqa: E402
+from proofs.engines.explicit import check_explicit  # noqa: E402
 from spec.loader import load_mission_text  # noqa: E402
 
 SEGMENT = 7
@@ -130,7 +130,7 @@ def _cell(seconds: float | None, cap: float) -> str:
 def _tool(which: str, text: str, queue: Any) -> None:
     import tempfile
 
-    from proofs.crosscheck import spin_check, storm_verdicts
+    from proofs.export.crosscheck import spin_check, storm_verdicts
 
     mission = load_mission_text(text, "bench.yaml")
     if which == "storm":
@@ -193,7 +193,7 @@ def hard(sizes: list[int], cap: float, tool_cap: float, seed: int,
          exact_base: bool = True) -> None:
     from hard_tables import CASES, hard_mission_text
 
-    import proofs.safety as safety
+    import proofs.engines.safety as safety
 
     calls = [0]
     exact = safety.SafetyChecker.check_exact
@@ -208,7 +208,7 @@ def hard(sizes: list[int], cap: float, tool_cap: float, seed: int,
         if res.system is not None and res.system.exact or res.holds is False:
             calls[0] += 1
         return res
-    import proofs.termination as termination
+    import proofs.engines.termination as termination
 
     tiered = termination.TerminationChecker.query
 
@@ -218,7 +218,7 @@ def hard(sizes: list[int], cap: float, tool_cap: float, seed: int,
     termination.TerminationChecker.query = counted_tier  # type: ignore[method-assign]
     safety.SafetyChecker.check_exact = counted_exact  # type: ignore[method-assign]
     safety.SafetyChecker.check = counted  # type: ignore[method-assign]
-    import proofs.refinement as refinement
+    import proofs.engines.refinement as refinement
 
     rounds = refinement.MAX_ROUNDS
     print(f"z3: proofs.check, whole-check timeout {cap:g} s, certificates re-checked; "

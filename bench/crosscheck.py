@@ -16,7 +16,7 @@ process with a wall-clock cap (``--cap``, default 600 s):
   the machine ends "incomplete" rather than swapping;
 * ``storm``: PRISM generation + parsing + building the MDP + Pmin/Pmax (stormpy, sparse
   engine, doubles); ``storm-dd``: the same with Storm's symbolic (BDD) engine;
-* ``analyze``: ``proofs.markov.analyze`` with 80/15/5 % rates and durations, vs
+* ``analyze``: ``proofs.analysis.markov.analyze`` with 80/15/5 % rates and durations, vs
   ``storm-dtmc``: the DTMC of the same rates in Storm (sparse, EIGEN sparse LU), with the
   largest difference of the five numbers; ``storm-dtmc-dd``: the DTMC in the symbolic engine.
 
@@ -61,9 +61,9 @@ def one(tool: str, size: str, seed: int, memlim: int) -> dict[str, object]:
     """One measurement (run in a child process). The clock starts after the imports and the
     mission's loading, which every tool shares."""
     from proofs import check
-    from proofs.crosscheck import spin_check_batch, storm_analysis, storm_verdicts
-    from proofs.markov import analyze
-    from proofs.rates import parse_rates
+    from proofs.analysis.markov import analyze
+    from proofs.analysis.rates import parse_rates
+    from proofs.export.crosscheck import spin_check_batch, storm_analysis, storm_verdicts
     mission = _mission(size, seed)
     out: dict[str, object] = {"rows": len(mission.rows)}
     t0 = time.perf_counter()

@@ -5,9 +5,9 @@ missions of about 100 and 1,000 rows (the 1,000-row one without cross edges, ``1
 SPIN's state space stays finite in memory). Each gets the same four properties (absence,
 response, precedence, existence — Dwyer patterns, all exported as ``ltl`` claims).
 
-* ``aprim``: :func:`proofs.property_check.check_properties` with the z3 engine — automaton
+* ``aprim``: :func:`proofs.engines.property_check.check_properties` with the z3 engine — automaton
   translation, the product, the emptiness check, the certificates
-  (:mod:`proofs.property_certificates`) and their re-check;
+  (:mod:`proofs.evidence.property_certificates`) and their re-check;
 * ``spin``: Promela with the ``ltl`` claims, ``spin -a``, ``gcc -O0``, one ``pan -a -N`` per
   claim. Both verdict sets must agree (the script says so when they do not).
 
@@ -29,11 +29,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench.check_scaling import mission_text  # noqa: E402
-from proofs.certificates import recheck  # noqa: E402
+from proofs.engines.property_check import check_properties  # noqa: E402
+from proofs.evidence.certificates import recheck  # noqa: E402
+from proofs.export.property_spin import spin_properties  # noqa: E402
 from proofs.export.tools import ToolFailed  # noqa: E402
-from proofs.property_check import check_properties  # noqa: E402
-from proofs.property_spin import spin_properties  # noqa: E402
-from proofs.verdict import Status  # noqa: E402
+from proofs.verdict import VerdictStatus  # noqa: E402
 from spec.loader import load_mission_text  # noqa: E402
 from spec.model import Mission  # noqa: E402
 
@@ -76,7 +76,7 @@ def main() -> None:
                 got = None
                 print(f"{size:>6} spin did not finish: {exc}", flush=True)
             t_spin = time.perf_counter() - t1
-        ours = {v.obligation: v.status is Status.PROVED for v in verdicts}
+        ours = {v.obligation: v.status is VerdictStatus.PROVED for v in verdicts}
         agree = got is not None and all(ours[k] == v for k, v in got.items())
         shown = ", ".join(f"{k.split(':')[-1]}={'P' if ours[k] else 'R'}" for k in ours)
         certs = sum(1 for v in verdicts if v.certificate is not None)

@@ -28,14 +28,14 @@ sys.path.insert(0, str(ROOT))
 
 from bench.check_scaling import mission_text  # noqa: E402
 from bench.properties import PROPERTIES  # noqa: E402
-from proofs.certificate_assembly import CHECK_MARK  # noqa: E402
-from proofs.certificate_solvers import Job, run_batch  # noqa: E402
-from proofs.certificates import recheck  # noqa: E402
-from proofs.crosscheck import cvc5_available  # noqa: E402
-from proofs.property_certificates import standalone_file  # noqa: E402
-from proofs.property_check import check_properties  # noqa: E402
-from proofs.transition_relation import TransitionRelation  # noqa: E402
-from proofs.verdict import Status  # noqa: E402
+from proofs.engines.property_check import check_properties  # noqa: E402
+from proofs.evidence.certificate_assembly import CHECK_MARK  # noqa: E402
+from proofs.evidence.certificate_solvers import Job, run_batch  # noqa: E402
+from proofs.evidence.certificates import recheck  # noqa: E402
+from proofs.evidence.property_certificates import standalone_file  # noqa: E402
+from proofs.export.crosscheck import cvc5_available  # noqa: E402
+from proofs.model.transition_relation import TransitionRelation  # noqa: E402
+from proofs.verdict import VerdictStatus  # noqa: E402
 from spec.loader import load_mission, load_mission_text  # noqa: E402
 from spec.model import Mission  # noqa: E402
 
@@ -76,8 +76,8 @@ def main() -> None:
         ok = True
         for v in verdicts:
             c = v.certificate
-            if v.status is not Status.PROVED or c is None:
-                why = "(no certificate)" if v.status is Status.PROVED else "(no proof)"
+            if v.status is not VerdictStatus.PROVED or c is None:
+                why = "(no certificate)" if v.status is VerdictStatus.PROVED else "(no proof)"
                 print(f"{name:>8} {v.obligation:<34} {v.status.value} {why}")
                 continue
             states = v.message.split(" product states")[0].rsplit("(", 1)[1]

@@ -26,7 +26,7 @@ from check_scaling import mission_text  # noqa: E402
 from hard_tables import hard_mission_text  # noqa: E402
 
 from proofs import check  # noqa: E402
-from proofs.certificate_files import certificate_files, recheck_dir  # noqa: E402
+from proofs.evidence.certificate_files import certificate_files, recheck_dir  # noqa: E402
 from spec.loader import load_mission, load_mission_text  # noqa: E402
 from spec.model import Mission  # noqa: E402
 

@@ -21,7 +21,7 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from sim.faults import FaultPlan  # noqa: E402
+from sim.faults import WorldFaults  # noqa: E402
 from sim.mujoco_robot import MujocoRobot  # noqa: E402
 from sim.recording import write_frames  # noqa: E402
 from sim.rendering import CameraRenderer  # noqa: E402
@@ -35,7 +35,7 @@ def main() -> int:
     ap.add_argument("--frames", type=int, default=120, help="recording instants (0.4 s apart)")
     args = ap.parse_args()
     world = load_world(DEFAULT_WORLD)
-    robot = MujocoRobot(world, seed=0, faults=FaultPlan.ideal())
+    robot = MujocoRobot(world, seed=0, faults=WorldFaults.ideal())
     rec = RecordingRobot(robot, every=0.4)  # the recording a run makes
     old = CameraRenderer(robot.model, 400, 300)
     old_frames, old_render = [], 0.0

@@ -21,7 +21,7 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from sim.faults import FaultPlan
+from sim.faults import WorldFaults
 from sim.mujoco_robot import MujocoRobot
 from sim.rendering import CameraRenderer
 from sim.world_loader import DEFAULT_WORLD, load_world
@@ -64,7 +64,7 @@ def main() -> int:
     for label, sleep, books in (("office, books sleeping", True, True),
                                 ("office, sleeping off", False, True),
                                 ("same room without books", True, False)):
-        robot = MujocoRobot(world, seed=0, faults=FaultPlan(), sleep=sleep, books=books)
+        robot = MujocoRobot(world, seed=0, faults=WorldFaults(), sleep=sleep, books=books)
         rows.append((label, *physics(robot, args.seconds)))
     print(f"Physics ({args.seconds:g} simulated s per case, timestep 2 ms)")
     print(f"  {'case':36s} {'steps/s':>10s} {'x real time':>12s}")
@@ -74,7 +74,7 @@ def main() -> int:
     print(f"  ratio sleeping / sleeping off:    {sleep_rt / awake_rt:.2f}x")
     print(f"  ratio sleeping / without books:   {sleep_rt / empty_rt:.2f}x")
 
-    robot = MujocoRobot(world, seed=0, faults=FaultPlan.ideal())
+    robot = MujocoRobot(world, seed=0, faults=WorldFaults.ideal())
     fast = camera_fps(robot, args.frames, quality=False)
     slow = camera_fps(robot, max(20, args.frames // 5), quality=True)
     print("Hand camera 320x240")

@@ -68,10 +68,10 @@ def _search_primitive() -> None:
     from primitives.base import Call
     from primitives.perception.search import Search
     from primitives.world_map import Pose2D
-    from sim import FaultPlan, MujocoRobot, known_map, target_entry
+    from sim import MujocoRobot, WorldFaults, known_map, target_entry
     from sim.arm_pose import place_base
 
-    robot = MujocoRobot(seed=1, faults=FaultPlan())
+    robot = MujocoRobot(seed=1, faults=WorldFaults())
     entry = target_entry(robot.world, robot.faults.appearance, 1)
     looks: list[float] = []
     for shelf in known_map(robot.world, robot.faults.appearance, 1).shelves:
@@ -92,12 +92,12 @@ def _search_primitive() -> None:
 
 def _frame_cost(frames: int = 20) -> None:
     """Hand-camera frame delivery (render + sensor model) with the gap vs without."""
-    from sim import FaultPlan, MujocoRobot
+    from sim import MujocoRobot, WorldFaults
     from sim.appearance import AppearanceGap
 
     costs = []
     for gap in (AppearanceGap(), AppearanceGap.none()):
-        robot = MujocoRobot(seed=1, faults=FaultPlan(appearance=gap))
+        robot = MujocoRobot(seed=1, faults=WorldFaults(appearance=gap))
         robot.camera_image("hand")  # the renderer is made on first use
         t0 = time.perf_counter()
         for _ in range(frames):

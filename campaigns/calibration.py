@@ -4,9 +4,9 @@ A simulated campaign records, for every primitive run, its row, primitive, outco
 simulated duration. :func:`estimate_rates` counts them into :class:`ObservedRates`, which
 turns into
 
-* a :class:`proofs.rates.Rates` (:meth:`ObservedRates.to_rates`): per row and per primitive
+* a :class:`proofs.analysis.rates.Rates` (:meth:`ObservedRates.to_rates`): per row and per primitive
   the observed outcome frequencies, per row and per primitive the mean simulated duration, so
-  that :func:`proofs.markov.analyze` computes P(GOAL), P(GIVEUP), the expected number of runs
+  that :func:`proofs.analysis.markov.analyze` computes P(GOAL), P(GIVEUP), the expected number of runs
   and the expected time from what the simulator actually did;
 * a rates file (:meth:`ObservedRates.rates_yaml`, written by ``aprim campaign --backend sim
   --rates-out FILE``) that ``aprim analyze MISSION --rates FILE`` reads back;
@@ -23,8 +23,8 @@ from collections import Counter
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
-from proofs.markov import analyze
-from proofs.rates import Rates
+from proofs.analysis.markov import analyze
+from proofs.analysis.rates import Rates
 from spec.model import Mission, OutcomeRates
 
 __all__ = ["ObservedRates", "estimate_rates", "predicted_goal_rate"]
@@ -71,7 +71,7 @@ class ObservedRates:
                      row_durations=row_durations)
 
     def rates_yaml(self, mission: str, source: str) -> str:
-        """A rates file (:mod:`proofs.rates`) of :meth:`to_rates`, with the counts as comments."""
+        """A rates file (:mod:`proofs.analysis.rates`) of :meth:`to_rates`, with the counts as comments."""
         rates = self.to_rates()
 
         def line(key: str, r: OutcomeRates, counts: Mapping[str, int]) -> str:
@@ -126,10 +126,10 @@ def estimate_rates(outcomes: Iterable[tuple[int, str, str, float]]) -> ObservedR
 
 
 def predicted_goal_rate(mission: Mission, rates: ObservedRates) -> float:
-    """P(the run ends in a GOAL row) under ``rates``: :func:`proofs.markov.analyze` of
+    """P(the run ends in a GOAL row) under ``rates``: :func:`proofs.analysis.markov.analyze` of
     :meth:`ObservedRates.to_rates`.
 
     Raises:
-        proofs.markov.StateSpaceTooLarge: the model has too many reachable states.
+        proofs.analysis.markov.StateSpaceTooLarge: the model has too many reachable states.
     """
     return analyze(mission, rates.to_rates()).p_goal

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from proofs.ltl_lasso import holds_on_lasso
-from proofs.property_check import obligations
-from proofs.property_product import run_env
+from proofs.engines.ltl_lasso import holds_on_lasso
+from proofs.engines.property_check import obligations
+from proofs.engines.property_product import run_env
 from spec import ltl
 from spec.errors import Location
 from spec.expr import Value, evaluate

@@ -6,13 +6,13 @@ SMT-LIB2 Horn-clause scripts.
 """
 
 from proofs.check import ENGINES, check, recheck, to_smtlib
-from proofs.verdict import Certificate, CheckReport, Status, Trace, TraceStep, Verdict
+from proofs.verdict import Certificate, CheckReport, Trace, TraceStep, Verdict, VerdictStatus
 
 __all__ = [
     "Certificate",
     "CheckReport",
     "ENGINES",
-    "Status",
+    "VerdictStatus",
     "Trace",
     "TraceStep",
     "Verdict",

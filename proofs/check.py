@@ -11,13 +11,13 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
-from proofs.certificates import recheck as _recheck
-from proofs.explicit import check_explicit
-from proofs.property_certificates import KIND as PROPERTY_KIND
-from proofs.property_check import RECHECKED, check_properties
-from proofs.smtlib_export import obligation_scripts
-from proofs.verdict import Certificate, CheckReport, Status, Verdict
-from proofs.z3_engine import check_z3
+from proofs.engines.explicit import check_explicit
+from proofs.engines.property_check import RECHECKED, check_properties
+from proofs.engines.z3_engine import check_z3
+from proofs.evidence.certificates import recheck as _recheck
+from proofs.evidence.property_certificates import KIND as PROPERTY_KIND
+from proofs.export.smtlib import obligation_scripts
+from proofs.verdict import Certificate, CheckReport, Verdict, VerdictStatus
 from spec.model import Mission
 
 __all__ = ["ENGINES", "check", "recheck", "to_smtlib"]
@@ -69,14 +69,14 @@ def _validated(verdict: Verdict, deadline: float | None = None,
     """``verdict`` once its certificate re-checks (else UNKNOWN). ``confirmed``: the scripts
     already found unsat in this check (the value invariant's inductiveness scripts are shared
     by every safety certificate); the same text is not solved again."""
-    if verdict.status is not Status.PROVED or verdict.certificate is None:
+    if verdict.status is not VerdictStatus.PROVED or verdict.certificate is None:
         return verdict
     cert = verdict.certificate
     done = confirmed if confirmed is not None else set()
     todo = tuple(s for s in dict.fromkeys(cert.smtlib) if s not in done)
     t0 = time.perf_counter()
     if deadline is not None and t0 >= deadline:
-        return replace(verdict, status=Status.UNKNOWN,
+        return replace(verdict, status=VerdictStatus.UNKNOWN,
                        message=f"{verdict.message}; but the timeout ran out before its "
                        "certificate was re-checked, so it is not reported as proved")
     ok = bool(cert.smtlib)
@@ -84,7 +84,7 @@ def _validated(verdict: Verdict, deadline: float | None = None,
         batch = todo[k:k + RECHECK_BATCH]
         now = time.perf_counter()
         if deadline is not None and now >= deadline:
-            return replace(verdict, status=Status.UNKNOWN, seconds=verdict.seconds + now - t0,
+            return replace(verdict, status=VerdictStatus.UNKNOWN, seconds=verdict.seconds + now - t0,
                            message=f"{verdict.message}; but the timeout ran out while its "
                            "certificate was being re-checked, so it is not reported as proved")
         left = 60.0 if deadline is None else max(0.001, deadline - now)
@@ -97,7 +97,7 @@ def _validated(verdict: Verdict, deadline: float | None = None,
         if cert.kind == PROPERTY_KIND:  # its message said it was built, not re-checked
             return replace(verdict, seconds=spent, message=verdict.message + RECHECKED)
         return replace(verdict, seconds=spent)
-    return replace(verdict, status=Status.UNKNOWN, seconds=spent,
+    return replace(verdict, status=VerdictStatus.UNKNOWN, seconds=spent,
                    message=f"{verdict.message}; but its certificate did not re-check in a fresh "
                    "z3 solver, so it is not reported as proved")
 
@@ -109,5 +109,5 @@ def recheck(certificate: Certificate) -> bool:
 
 def to_smtlib(mission: Mission, deadline: float | None = None) -> dict[str, str]:
     """Obligation name -> an SMT-LIB2 script (HORN logic) stating it, for ``--out DIR``; past
-    ``deadline`` (``time.perf_counter()``) :class:`~proofs.smtlib_export.ExportTimedOut`."""
+    ``deadline`` (``time.perf_counter()``) :class:`~proofs.export.smtlib.ExportTimedOut`."""
     return obligation_scripts(mission, deadline)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from proofs.verdict import Certificate, Status, Trace, Verdict
+from proofs.verdict import Certificate, Trace, Verdict, VerdictStatus
 from spec.errors import Location
 from spec.model import Mission, RowKind
 
@@ -60,18 +60,18 @@ def location_of(mission: Mission, obligation: str, trace: Trace | None = None) -
 
 
 def well_formed(mission: Mission, engine: str) -> Verdict:
-    return Verdict(WELL_FORMED, Status.PROVED,
+    return Verdict(WELL_FORMED, VerdictStatus.PROVED,
                    f"{len(mission.rows)} rows and {len(mission.variables)} variables loaded",
                    mission.loc, engine)
 
 
 def unknown(mission: Mission, obligation: str, engine: str, reason: str,
             seconds: float = 0.0) -> Verdict:
-    return Verdict(obligation, Status.UNKNOWN, reason, location_of(mission, obligation),
+    return Verdict(obligation, VerdictStatus.UNKNOWN, reason, location_of(mission, obligation),
                    engine, seconds)
 
 
-def verdict(mission: Mission, obligation: str, engine: str, status: Status, message: str,
+def verdict(mission: Mission, obligation: str, engine: str, status: VerdictStatus, message: str,
             seconds: float, traces: tuple[Trace, ...] = (),
             certificate: Certificate | None = None) -> Verdict:
     return Verdict(obligation, status, message,

@@ -6,12 +6,12 @@ import json
 from pathlib import Path
 from typing import Any
 
-from proofs.certificate_files import certificate_files
-from proofs.verdict import CheckReport, Status, Trace, Verdict
+from proofs.evidence.certificate_files import certificate_files
+from proofs.verdict import CheckReport, Trace, Verdict, VerdictStatus
 
 __all__ = ["report_json", "report_text", "trace_json", "write_out_dir"]
 
-_MARK = {Status.PROVED: "PROVED ", Status.REFUTED: "REFUTED", Status.UNKNOWN: "UNKNOWN"}
+_MARK = {VerdictStatus.PROVED: "PROVED ", VerdictStatus.REFUTED: "REFUTED", VerdictStatus.UNKNOWN: "UNKNOWN"}
 
 
 def report_text(report: CheckReport, *, color: bool = False) -> str:
@@ -23,7 +23,7 @@ def report_text(report: CheckReport, *, color: bool = False) -> str:
     for v in report.verdicts:
         mark = _MARK[v.status]
         if color:
-            code = {Status.PROVED: "32", Status.REFUTED: "31", Status.UNKNOWN: "33"}[v.status]
+            code = {VerdictStatus.PROVED: "32", VerdictStatus.REFUTED: "31", VerdictStatus.UNKNOWN: "33"}[v.status]
             mark = f"\x1b[{code}m{mark}\x1b[0m"
         lines.append(f"  {mark} {v.obligation:<{width}} {v.seconds * 1000:8.1f} ms  {v.message}")
         for t in v.traces:
@@ -32,7 +32,7 @@ def report_text(report: CheckReport, *, color: bool = False) -> str:
             lines.append(f"      warning: {w}")
     for w in report.warnings:
         lines.append(f"  warning: {w}")
-    proved = sum(1 for v in report.verdicts if v.status is Status.PROVED)
+    proved = sum(1 for v in report.verdicts if v.status is VerdictStatus.PROVED)
     lines.append(f"{proved}/{len(report.verdicts)} obligations proved in "
                  f"{report.seconds * 1000:.0f} ms")
     return "\n".join(lines)

@@ -13,10 +13,10 @@ from spec.errors import Location
 from spec.expr import Value
 from spec.model import Mission, Outcome
 
-__all__ = ["Certificate", "CheckReport", "Status", "Trace", "TraceStep", "Verdict"]
+__all__ = ["Certificate", "CheckReport", "VerdictStatus", "Trace", "TraceStep", "Verdict"]
 
 
-class Status(str, Enum):
+class VerdictStatus(str, Enum):
     PROVED = "proved"
     REFUTED = "refuted"
     UNKNOWN = "unknown"
@@ -84,7 +84,7 @@ class Certificate:
     notes: tuple[str, ...] = ()
     #: The invariant the proof rests on, per row: an SMT-LIB2 term over the variables (by
     #: name) and the spent budgets of the row's SCC (``spent@<row>``); a stand-alone
-    #: certificate (:mod:`proofs.certificate_assembly`) is built from it. Empty: none handed out.
+    #: certificate (:mod:`proofs.evidence.certificate_assembly`) is built from it. Empty: none handed out.
     invariant: tuple[tuple[int, str], ...] = ()
     #: For termination: a ranking per row of a cycle the budgets do not cut, an SMT-LIB2 Int
     #: term over the variables that decreases along the cycle's edges between reachable states.
@@ -94,7 +94,7 @@ class Certificate:
 @dataclass(frozen=True, slots=True)
 class Verdict:
     obligation: str  # well-formed | reachable | no-stuck | termination | goal | invariant:<name>
-    status: Status
+    status: VerdictStatus
     message: str
     location: Location
     engine: str
@@ -117,15 +117,15 @@ class CheckReport:
 
     @property
     def all_proved(self) -> bool:
-        return all(v.status is Status.PROVED for v in self.verdicts)
+        return all(v.status is VerdictStatus.PROVED for v in self.verdicts)
 
     def failed(self) -> tuple[Verdict, ...]:
-        return tuple(v for v in self.verdicts if v.status is not Status.PROVED)
+        return tuple(v for v in self.verdicts if v.status is not VerdictStatus.PROVED)
 
     def exit_code(self) -> int:
         """0 all proved, 1 something refuted, 3 something unknown (and nothing refuted)."""
-        if any(v.status is Status.REFUTED for v in self.verdicts):
+        if any(v.status is VerdictStatus.REFUTED for v in self.verdicts):
             return 1
-        if any(v.status is Status.UNKNOWN for v in self.verdicts):
+        if any(v.status is VerdictStatus.UNKNOWN for v in self.verdicts):
             return 3
         return 0

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import z3
 
-from proofs.verdict import CheckReport, Status, Trace
+from proofs.verdict import CheckReport, Trace, VerdictStatus
 from repair.edits import Edit, EditKind, EditSpace, apply_edits
 from spec.model import Mission, Outcome, RowKind
 
@@ -290,7 +290,7 @@ def cegar(mission: Mission, space: EditSpace, checker: Checker, *, max_edits: in
         nonlocal checks, incomplete
         checks += 1
         report = checker(apply_edits(mission, candidate, space.budget))
-        if any(v.status is Status.UNKNOWN for v in report.verdicts):
+        if any(v.status is VerdictStatus.UNKNOWN for v in report.verdicts):
             incomplete = True
         if not report.all_proved:
             new = _conflicts(report, space, candidate, first=not candidate and checks == 1)

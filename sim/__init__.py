@@ -2,8 +2,8 @@
 
 Typical use::
 
-    from sim import MujocoRobot, FaultPlan, known_map, target_entry, ground_truth
-    robot = MujocoRobot("sim/worlds/office.yaml", seed=1, faults=FaultPlan())
+    from sim import MujocoRobot, WorldFaults, known_map, target_entry, ground_truth
+    robot = MujocoRobot("sim/worlds/office.yaml", seed=1, faults=WorldFaults())
     world_map = known_map(robot.world)      # what the robot is told
     target = target_entry(robot.world)      # the catalogue entry (spine image) of the target
     robot.set_base_twist(0.2, 0.0, 0.0)
@@ -16,13 +16,13 @@ Typical use::
 from sim.faults import (
     BookPush,
     CameraFault,
-    FaultPlan,
     ObstacleAppears,
     Occlusion,
     OdometryBias,
     SensorNoise,
     TargetFault,
     WheelSlip,
+    WorldFaults,
 )
 from sim.ground_truth import Tolerances, ground_truth
 from sim.known_map import CatalogueEntry, known_map, target_entry
@@ -36,7 +36,7 @@ __all__ = [
     "BookPush",
     "CameraFault",
     "CatalogueEntry",
-    "FaultPlan",
+    "WorldFaults",
     "FrameRecorder",
     "MujocoRobot",
     "ObstacleAppears",

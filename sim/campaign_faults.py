@@ -30,7 +30,7 @@ import numpy as np
 
 from sim.appearance import AppearanceGap
 from sim.fault_file import SimFaults
-from sim.faults import FaultPlan, ObstacleAppears, TargetFault, WheelSlip
+from sim.faults import ObstacleAppears, TargetFault, WheelSlip, WorldFaults
 from sim.injection import ForcedFailure
 from sim.world import World
 from sim.world_variants import MissionRanges, mission_variant
@@ -85,13 +85,13 @@ def draw_run(world: World, seed: int, ranges: CampaignFaultRanges = CampaignFaul
 def faults_of(items: tuple[FaultItem, ...]) -> SimFaults:
     """The :class:`SimFaults` of a fault list (no slip item: a slip-free base; no
     appearance item: no appearance gap)."""
-    base = FaultPlan()
+    base = WorldFaults()
     slip = next((x for x in items if isinstance(x, WheelSlip)), WheelSlip())
     obstacles = tuple(x for x in items if isinstance(x, ObstacleAppears))
     target = next((x for x in items if isinstance(x, TargetFault)), None)
     forced = tuple(sorted((x for x in items if isinstance(x, ForcedFailure)), key=lambda f: f.at))
     gap = next((x for x in items if isinstance(x, AppearanceGap)), AppearanceGap.none())
-    plan = FaultPlan(slip, base.bias, base.noise, (), obstacles, target, (), gap)
+    plan = WorldFaults(slip, base.bias, base.noise, (), obstacles, target, (), gap)
     return SimFaults(plan, forced, "campaign")
 
 

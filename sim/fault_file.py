@@ -1,6 +1,6 @@
 """Simulated fault plans as files (``aprim run --faults PLAN``), and back to JSON for traces.
 
-A :class:`SimFaults` is a :class:`~sim.faults.FaultPlan` (what the robot and world do wrong)
+A :class:`SimFaults` is a :class:`~sim.faults.WorldFaults` (what the robot and world do wrong)
 plus the forced primitive failures of :mod:`sim.injection`. The file is YAML::
 
     kind: sim-faults
@@ -45,13 +45,13 @@ from sim.appearance import (
 from sim.faults import (
     BookPush,
     CameraFault,
-    FaultPlan,
     ObstacleAppears,
     Occlusion,
     OdometryBias,
     SensorNoise,
     TargetFault,
     WheelSlip,
+    WorldFaults,
 )
 from sim.injection import ForcedFailure
 from sim.world import World
@@ -69,7 +69,7 @@ KIND = "sim-faults"
 class SimFaults:
     """What goes wrong in one simulated run."""
 
-    plan: FaultPlan = field(default_factory=FaultPlan)
+    plan: WorldFaults = field(default_factory=WorldFaults)
     forced: tuple[ForcedFailure, ...] = ()
     source: str = ""
     # where the names checked against the world were written (field path -> location)
@@ -155,7 +155,7 @@ def _build(node: YNode, source: str) -> SimFaults:
     top = Fields(node, "")
     kind = top.text("kind", KIND, (KIND,))
     assert kind == KIND
-    plan = FaultPlan()
+    plan = WorldFaults()
     slip, noise = plan.slip, plan.noise
     if top.has("slip"):
         s = Fields(top.need("slip"), "slip")
@@ -223,7 +223,7 @@ def _build(node: YNode, source: str) -> SimFaults:
         fo.finish()
     appearance = _appearance(top)
     top.finish()
-    full = FaultPlan(slip, plan.bias, noise, tuple(cameras), tuple(obstacles), target,
+    full = WorldFaults(slip, plan.bias, noise, tuple(cameras), tuple(obstacles), target,
                      tuple(pushes), appearance)
     return SimFaults(full, tuple(sorted(forced, key=lambda x: x.at)), source, tuple(where))
 
@@ -271,7 +271,7 @@ def sim_faults_from_json(data: dict[str, Any], where: Location,
                                  tuple(Occlusion(**o) for o in c["occlusions"]))
                      for c in data["cameras"])
         t = data["target"]
-        plan = FaultPlan(WheelSlip(**data["slip"]), OdometryBias(**data["bias"]),
+        plan = WorldFaults(WheelSlip(**data["slip"]), OdometryBias(**data["bias"]),
                          SensorNoise(**data["noise"]), cams,
                          tuple(ObstacleAppears(**o) for o in data["obstacles"]),
                          None if t is None else TargetFault(**t),

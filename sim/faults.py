@@ -1,6 +1,6 @@
 """Fault plans: what goes wrong in a simulated run, when, and with which random numbers.
 
-A :class:`FaultPlan` is pure data; ``sim.MujocoRobot`` applies it. Every random draw comes from
+A :class:`WorldFaults` is pure data; ``sim.MujocoRobot`` applies it. Every random draw comes from
 a ``numpy.random.Generator`` spawned from the robot's explicit seed, one stream per channel
 (:func:`streams`), so enabling camera noise does not change the wheel slip of the same seed.
 
@@ -29,7 +29,7 @@ from sim.appearance import AppearanceGap
 __all__ = [
     "BookPush",
     "CameraFault",
-    "FaultPlan",
+    "WorldFaults",
     "ObstacleAppears",
     "Occlusion",
     "OdometryBias",
@@ -129,8 +129,8 @@ class BookPush:
 
 
 @dataclass(frozen=True, slots=True)
-class FaultPlan:
-    """Everything that goes wrong in one run. ``FaultPlan()`` is the nominal robot: a little
+class WorldFaults:
+    """Everything that goes wrong in one run. ``WorldFaults()`` is the nominal robot: a little
     slip and encoder noise (odometry drifts slowly, as on a real base) and the default
     appearance gap (``sim.appearance``), nothing else."""
 
@@ -144,10 +144,10 @@ class FaultPlan:
     appearance: AppearanceGap = AppearanceGap()
 
     @staticmethod
-    def ideal() -> FaultPlan:
+    def ideal() -> WorldFaults:
         """No slip, no noise, no faults, no appearance gap: sensors report the simulated world
         exactly."""
-        return FaultPlan(slip=WheelSlip(), noise=SensorNoise(), appearance=AppearanceGap.none())
+        return WorldFaults(slip=WheelSlip(), noise=SensorNoise(), appearance=AppearanceGap.none())
 
 
 @dataclass(frozen=True, slots=True)

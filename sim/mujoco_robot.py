@@ -9,7 +9,7 @@ simulated wheel encoders: the wheel-angle increments that the base's true motion
 period implies, inflated by each wheel's slip and perturbed by encoder noise, fed through the
 mecanum forward kinematics. It is never set from the simulator's base pose.
 
-Camera frames come through the appearance gap (``FaultPlan.appearance``, ``sim.appearance``):
+Camera frames come through the appearance gap (``WorldFaults.appearance``, ``sim.appearance``):
 the renderer draws the *true* camera (focal length, principal point and, for the hand camera,
 the mount off by the run's drawn calibration error) and the sensor model adds motion blur,
 exposure, shot and read noise; ``CameraImage.fovy_deg`` and the description stay nominal.
@@ -37,7 +37,7 @@ from primitives.robot import (
 )
 from primitives.world_map import Pose2D
 from sim.appearance import CalibrationDraw, corrupt_frame, draw_calibration, motion_blur_px
-from sim.faults import FaultPlan, Occlusion, Streams, streams
+from sim.faults import Occlusion, Streams, WorldFaults, streams
 from sim.mecanum import MECANUM
 from sim.rendering import CameraRenderer
 from sim.robot_model import (
@@ -76,7 +76,7 @@ class MujocoRobot:
     Args:
         world: a loaded :class:`~sim.world.World` or a path to a world file.
         seed: the one seed every random choice of the run flows from.
-        faults: what goes wrong (:class:`~sim.faults.FaultPlan`; default: nominal noise).
+        faults: what goes wrong (:class:`~sim.faults.WorldFaults`; default: nominal noise).
         sleep: let resting books sleep (MuJoCo island sleeping); off only for benchmarks.
         camera_size: (width, height) of the base camera.
         hand_camera_size: (width, height) of the hand camera: VGA, because SEARCH tells a
@@ -85,11 +85,11 @@ class MujocoRobot:
     """
 
     def __init__(self, world: World | str | Path = DEFAULT_WORLD, *, seed: int = 0,
-                 faults: FaultPlan | None = None, sleep: bool = True,
+                 faults: WorldFaults | None = None, sleep: bool = True,
                  camera_size: tuple[int, int] = (320, 240),
                  hand_camera_size: tuple[int, int] = (640, 480), books: bool = True) -> None:
         self.world = world if isinstance(world, World) else load_world(world)
-        self.faults = FaultPlan() if faults is None else faults
+        self.faults = WorldFaults() if faults is None else faults
         self.seed = seed
         self.model = build_model(self.world, sleep=sleep, books=books)
         self.data = mujoco.MjData(self.model)

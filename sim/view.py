@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from sim.arm_pose import face_book, look_at_book
-from sim.faults import FaultPlan
+from sim.faults import WorldFaults
 from sim.known_map import known_map
 from sim.mujoco_robot import MujocoRobot
 from sim.rendering import CameraRenderer
@@ -99,7 +99,7 @@ def write_snapshots(world_path: str | Path, out_dir: str | Path) -> list[Path]:
     world = load_world(world_path)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    robot = MujocoRobot(world, seed=0, faults=FaultPlan.ideal())
+    robot = MujocoRobot(world, seed=0, faults=WorldFaults.ideal())
     try:
         pose_for_snapshots(robot)
         m = robot.model

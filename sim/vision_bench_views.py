@@ -54,7 +54,7 @@ from primitives.vision.benchmark import LabelledView
 from primitives.vision.camera import CameraIntrinsics, RigidTransform, optical_from_mujoco
 from primitives.vision.template_match import Box
 from sim.appearance import AppearanceGap
-from sim.faults import FaultPlan, Occlusion, TargetFault
+from sim.faults import Occlusion, TargetFault, WorldFaults
 from sim.known_map import target_entry
 from sim.mujoco_robot import MujocoRobot, paint_occlusion
 from sim.robot_model import ARM_JOINTS
@@ -142,7 +142,7 @@ def _robots(world: World, seed: int, cfg: ViewConfig) -> dict[str, MujocoRobot]:
              "variant_removed": (variant, TargetFault("absent", 0.0))}
     out = {}
     for key, (w, fault) in plans.items():
-        plan = dataclasses.replace(FaultPlan.ideal(), target=fault, appearance=cfg.appearance)
+        plan = dataclasses.replace(WorldFaults.ideal(), target=fault, appearance=cfg.appearance)
         robot = MujocoRobot(w, seed=seed, faults=plan, sleep=False,
                             hand_camera_size=cfg.camera_size)
         robot.step(robot.model.opt.timestep)  # a target fault at t = 0 takes effect

@@ -1,6 +1,6 @@
 """Outcome rates: the one :class:`Rates` and the one reader of an ``{ok, fail, giveup}`` block.
 
-``Rates`` is what a rates file says (``aprim analyze --rates``, :mod:`proofs.rates`), what a
+``Rates`` is what a rates file says (``aprim analyze --rates``, :mod:`proofs.analysis.rates`), what a
 ``kind: rates`` fault plan draws campaign outcomes from (:mod:`campaigns.fault_plans`), and what
 a simulation campaign measures (:mod:`campaigns.calibration`). :func:`read_outcome_rates` reads
 the ``{ok: 0.7, fail: 0.3}`` block wherever one is written — a mission's ``rates:``, a row's

@@ -15,12 +15,12 @@ png, svg  the DOT rendered by Graphviz                                   bytes
 
 from __future__ import annotations
 
+from proofs.analysis.rates import Rates
 from proofs.export.dot import to_dot
 from proofs.export.picture import render_picture
 from proofs.export.prism import to_prism
 from proofs.export.promela import to_promela
 from proofs.export.smtlib import obligation_scripts, to_smtlib_text
-from proofs.rates import Rates
 from proofs.verdict import Trace
 from spec.errors import SpecError
 from spec.model import Mission

@@ -8,7 +8,7 @@
   get a self-loop, so they are runs that never terminate, as they should be.
   With ``absorbing_stuck=True`` a stuck state only loops (the run ends there): that is the
   model whose ``Rmax=? [F "done"]`` over reward ``runs`` is the longest run.
-* **DTMC** (``rates`` given, :mod:`proofs.markov`'s model): at each state the world draws an
+* **DTMC** (``rates`` given, :mod:`proofs.analysis.markov`'s model): at each state the world draws an
   outcome among the possible ones with probability proportional to the row's rates
   (decision rows without rates: uniformly), then one of the outcome's new-value vectors
   uniformly. Stuck states are absorbing. Rewards ``runs`` (1 per primitive run) and ``time``
@@ -23,7 +23,8 @@ from __future__ import annotations
 
 import itertools
 
-from proofs.export.commands import (
+from proofs.analysis.rates import Rates
+from proofs.export.guarded_commands import (
     FALSE,
     TRUE,
     GuardedMission,
@@ -34,7 +35,6 @@ from proofs.export.commands import (
     negate,
 )
 from proofs.export.text import PRISM, render, value_text
-from proofs.rates import Rates
 from spec.expr import BoolType, EnumType, Expr, IntType
 from spec.model import Mission, Outcome, Row, RowKind
 

@@ -28,7 +28,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from proofs.export.commands import FALSE, GuardedMission, Move, conj, counter_name
+from proofs.export.guarded_commands import FALSE, GuardedMission, Move, conj, counter_name
 from proofs.export.promela_ltl import claim_name, ltl_claims
 from proofs.export.text import PROMELA, render, value_text
 from spec.expr import BoolType, EnumType, IntType

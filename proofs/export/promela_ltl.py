@@ -15,9 +15,9 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from proofs.export.commands import counter_name
+from proofs.engines.property_check import obligations
+from proofs.export.guarded_commands import counter_name
 from proofs.export.text import PROMELA, render
-from proofs.property_check import obligations
 from spec import ltl
 from spec.expr import BOOL, INT, BoolOp, Compare, Const, Expr, Not, Var
 from spec.model import Mission

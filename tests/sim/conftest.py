@@ -9,7 +9,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering; must precede im
 
 import pytest
 
-from sim.faults import FaultPlan
+from sim.faults import WorldFaults
 from sim.mujoco_robot import MujocoRobot
 from sim.world import World
 from sim.world_loader import DEFAULT_WORLD, load_world
@@ -23,6 +23,6 @@ def office() -> World:
 @pytest.fixture
 def ideal_robot(office: World) -> Iterator[MujocoRobot]:
     """A robot whose sensors report the simulated world exactly (no slip, no noise)."""
-    robot = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
+    robot = MujocoRobot(office, seed=0, faults=WorldFaults.ideal())
     yield robot
     robot.close()

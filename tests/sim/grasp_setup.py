@@ -13,7 +13,7 @@ from primitives.manipulation.arm_kinematics import HandPose, hand_frame, solve_i
 from primitives.manipulation.motion_player import BookEstimate
 from primitives.world_map import Pose2D
 from sim.arm_pose import place_base
-from sim.faults import FaultPlan
+from sim.faults import WorldFaults
 from sim.mujoco_robot import MujocoRobot
 from sim.robot_model import ARM_JOINTS, HAND_JOINTS
 from sim.world import World
@@ -60,10 +60,10 @@ def true_spine(robot: MujocoRobot, book_id: str) -> tuple[np.ndarray, np.ndarray
 
 
 def at_pregrasp(world: World, seed: int, error: ApproachError = ApproachError(), *,
-                faults: FaultPlan | None = None) -> Scene:
+                faults: WorldFaults | None = None) -> Scene:
     """A robot in ``world`` standing square in front of the target's *estimated* spine with
     the hand at pre-grasp for it, and that estimate in the base frame."""
-    robot = MujocoRobot(world, seed=seed, faults=FaultPlan.ideal() if faults is None else faults)
+    robot = MujocoRobot(world, seed=seed, faults=WorldFaults.ideal() if faults is None else faults)
     m, d = robot.model, robot.data
     book = world.book(world.target)
     spine, n = true_spine(robot, world.target)

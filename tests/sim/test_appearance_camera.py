@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from sim import FaultPlan, MujocoRobot
+from sim import MujocoRobot, WorldFaults
 from sim.appearance import AppearanceGap
 from sim.robot_model import ARM_JOINTS, DESCRIPTION
 from sim.world import World
@@ -31,7 +31,7 @@ def _render(robot: MujocoRobot) -> np.ndarray:
 
 
 def test_gap_off_frame_is_the_render(office: World) -> None:
-    robot = MujocoRobot(office, seed=3, faults=FaultPlan.ideal(), hand_camera_size=SMALL)
+    robot = MujocoRobot(office, seed=3, faults=WorldFaults.ideal(), hand_camera_size=SMALL)
     try:
         frame = robot.camera_image("hand")
         assert frame is not None
@@ -65,7 +65,7 @@ def test_camera_is_miscalibrated_within_the_bounds(office: World) -> None:
         scale = math.tan(math.radians(29.0)) / math.tan(math.radians(true_fovy / 2))
         assert 0.98 <= scale <= 1.02 and scale != 1.0
         assert scale == pytest.approx(robot.calibration.focal_scale["hand"])
-        nominal = MujocoRobot(office, seed=7, faults=FaultPlan.ideal())
+        nominal = MujocoRobot(office, seed=7, faults=WorldFaults.ideal())
         hc = m.camera("hand_cam").id
         shift = np.asarray(m.cam_pos[hc]) - nominal.model.cam_pos[hc]
         assert 0.0 < np.abs(shift).max() <= 0.003 * math.sqrt(3) + 1e-9
@@ -84,7 +84,7 @@ def test_a_moving_camera_blurs(office: World) -> None:
     gap = AppearanceGap.none()
     blur_only = dataclasses.replace(gap, camera=dataclasses.replace(gap.camera, shutter_s=0.01))
     robot = MujocoRobot(office, seed=1, faults=dataclasses.replace(
-        FaultPlan.ideal(), appearance=blur_only), hand_camera_size=SMALL)
+        WorldFaults.ideal(), appearance=blur_only), hand_camera_size=SMALL)
     try:
         still = robot.camera_image("hand")
         for joint in ARM_JOINTS[1:3]:  # shoulder yaw and pitch

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from primitives.world_map import Pose2D
-from sim.faults import FaultPlan, OdometryBias, SensorNoise, WheelSlip
+from sim.faults import OdometryBias, SensorNoise, WheelSlip, WorldFaults
 from sim.mujoco_robot import MujocoRobot
 from sim.world import World
 
@@ -73,7 +73,7 @@ def test_ideal_odometry_tracks_truth(ideal_robot: MujocoRobot) -> None:
 
 def test_with_slip_odometry_drifts_and_ground_truth_does_not(office: World) -> None:
     slip = 0.15
-    plan = FaultPlan(slip=WheelSlip(ratio=slip, spread=0.0), noise=SensorNoise())
+    plan = WorldFaults(slip=WheelSlip(ratio=slip, spread=0.0), noise=SensorNoise())
     r = MujocoRobot(office, seed=3, faults=plan)
     start = r.true_pose()
     r.set_base_twist(0.4, 0.0, 0.0)
@@ -87,14 +87,14 @@ def test_with_slip_odometry_drifts_and_ground_truth_does_not(office: World) -> N
     drift, _ = _err(odom, truth)
     assert drift > 0.15
     # Same drive without slip: no drift.
-    r0 = MujocoRobot(office, seed=3, faults=FaultPlan.ideal())
+    r0 = MujocoRobot(office, seed=3, faults=WorldFaults.ideal())
     r0.set_base_twist(0.4, 0.0, 0.0)
     r0.step(3.0)
     assert _err(r0.odometry(), r0.true_pose())[0] < 0.002
 
 
 def test_uneven_slip_bends_the_odometry_path(office: World) -> None:
-    plan = FaultPlan(slip=WheelSlip(ratio=0.2, spread=0.8), noise=SensorNoise(encoder=0.01))
+    plan = WorldFaults(slip=WheelSlip(ratio=0.2, spread=0.8), noise=SensorNoise(encoder=0.01))
     r = MujocoRobot(office, seed=11, faults=plan)
     assert len(set(r.wheel_slip())) == 4
     r.set_base_twist(0.3, 0.0, 0.0)
@@ -104,7 +104,7 @@ def test_uneven_slip_bends_the_odometry_path(office: World) -> None:
 
 
 def test_odometry_bias(office: World) -> None:
-    plan = FaultPlan(slip=WheelSlip(), noise=SensorNoise(),
+    plan = WorldFaults(slip=WheelSlip(), noise=SensorNoise(),
                      bias=OdometryBias(radius_scale=1.05, yaw_rate=0.02))
     r = MujocoRobot(office, seed=0, faults=plan)
     start = r.true_pose()

@@ -12,7 +12,7 @@ import pytest
 from primitives.robot import CameraImage
 from primitives.world_map import Pose2D
 from sim.arm_pose import face_book, look_at_book, place_base
-from sim.faults import FaultPlan, SensorNoise, WheelSlip
+from sim.faults import SensorNoise, WheelSlip, WorldFaults
 from sim.known_map import CatalogueEntry, known_map, target_entry
 from sim.mujoco_robot import MujocoRobot
 from sim.world import World
@@ -37,7 +37,7 @@ def _wall_distance(world: World, pose: Pose2D, angle: float) -> float:
 
 @pytest.mark.parametrize("noise", [0.0, 0.003], ids=["ideal", "nominal-noise"])
 def test_range_to_a_wall_matches_geometry_within_1cm(office: World, noise: float) -> None:
-    plan = FaultPlan(slip=WheelSlip(), noise=SensorNoise(range=noise))
+    plan = WorldFaults(slip=WheelSlip(), noise=SensorNoise(range=noise))
     robot = MujocoRobot(office, seed=5, faults=plan)
     pose = Pose2D(1.2, 1.5, 0.4)  # open floor near the south-west corner
     place_base(robot, pose)

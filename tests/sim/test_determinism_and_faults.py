@@ -12,18 +12,18 @@ from sim.arm_pose import place_base
 from sim.faults import (
     BookPush,
     CameraFault,
-    FaultPlan,
     ObstacleAppears,
     Occlusion,
     SensorNoise,
     TargetFault,
     WheelSlip,
+    WorldFaults,
 )
 from sim.ground_truth import ground_truth
 from sim.mujoco_robot import MujocoRobot
 from sim.world import World
 
-NOISY = FaultPlan(slip=WheelSlip(ratio=0.1, jitter=0.01),
+NOISY = WorldFaults(slip=WheelSlip(ratio=0.1, jitter=0.01),
                   noise=SensorNoise(encoder=0.02, range=0.01, range_dropout=0.05, joint=0.001))
 
 
@@ -51,7 +51,7 @@ def test_same_seed_same_simulation_step_for_step(office: World) -> None:
 
 
 def test_hidden_obstacle_appears_on_time(office: World) -> None:
-    plan = FaultPlan(slip=WheelSlip(), noise=SensorNoise(),
+    plan = WorldFaults(slip=WheelSlip(), noise=SensorNoise(),
                      obstacles=(ObstacleAppears("cart", at=0.5),))
     robot = MujocoRobot(office, seed=0, faults=plan)
     place_base(robot, Pose2D(1.2, 2.6, 0.0))  # the cart's west face will be at x = 2.1
@@ -66,12 +66,12 @@ def test_hidden_obstacle_appears_on_time(office: World) -> None:
 
 
 def test_target_absent_and_moved(office: World) -> None:
-    gone = MujocoRobot(office, seed=0, faults=FaultPlan(target=TargetFault("absent", at=0.1)))
+    gone = MujocoRobot(office, seed=0, faults=WorldFaults(target=TargetFault("absent", at=0.1)))
     assert ground_truth(gone)["target_on_shelf"] == office.shelves[1].name
     gone.step(0.5)
     assert ground_truth(gone)["target_on_shelf"] == ""
     moved = MujocoRobot(office, seed=0,
-                        faults=FaultPlan(target=TargetFault("moved", swap_with="c03")))
+                        faults=WorldFaults(target=TargetFault("moved", swap_with="c03")))
     moved.step(1.0)
     assert ground_truth(moved)["target_on_shelf"] == "shelf_c"
     body = moved.book_body(office.target)
@@ -79,7 +79,7 @@ def test_target_absent_and_moved(office: World) -> None:
 
 
 def test_push_on_a_book(office: World) -> None:
-    plan = FaultPlan(pushes=(BookPush(at=0.2, duration=0.3, force=(-8.0, 0.0, 0.0)),))
+    plan = WorldFaults(pushes=(BookPush(at=0.2, duration=0.3, force=(-8.0, 0.0, 0.0)),))
     robot = MujocoRobot(office, seed=0, faults=plan)
     body = robot.book_body(office.target)
     x0 = robot.data.xpos[body].copy()
@@ -91,7 +91,7 @@ def test_push_on_a_book(office: World) -> None:
 
 
 def test_camera_dropout_and_occlusion(office: World) -> None:
-    plan = FaultPlan(cameras=(CameraFault("hand", dropout=1.0),
+    plan = WorldFaults(cameras=(CameraFault("hand", dropout=1.0),
                               CameraFault("base", occlusions=(Occlusion(0.0, 0.5),))))
     robot = MujocoRobot(office, seed=0, faults=plan)
     assert robot.camera_image("hand") is None
@@ -105,19 +105,19 @@ def test_camera_dropout_and_occlusion(office: World) -> None:
 
 
 def test_range_noise_and_dropout(office: World) -> None:
-    plan = FaultPlan(noise=SensorNoise(range=0.05, range_dropout=0.5))
+    plan = WorldFaults(noise=SensorNoise(range=0.05, range_dropout=0.5))
     robot = MujocoRobot(office, seed=1, faults=plan)
     ranges = np.array(robot.range_scan().ranges)
     assert 0.3 < np.isinf(ranges).mean() < 0.7
-    ideal = np.array(MujocoRobot(office, seed=1, faults=FaultPlan.ideal()).range_scan().ranges)
+    ideal = np.array(MujocoRobot(office, seed=1, faults=WorldFaults.ideal()).range_scan().ranges)
     both = np.isfinite(ranges) & np.isfinite(ideal)
     assert 0.02 < np.std(ranges[both] - ideal[both]) < 0.08
 
 
 def test_pixel_noise(office: World) -> None:
-    noisy = MujocoRobot(office, seed=0, faults=FaultPlan(noise=SensorNoise(pixel=8.0),
+    noisy = MujocoRobot(office, seed=0, faults=WorldFaults(noise=SensorNoise(pixel=8.0),
                                                          appearance=AppearanceGap.none()))
-    clean = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
+    clean = MujocoRobot(office, seed=0, faults=WorldFaults.ideal())
     a, b = noisy.camera_image("base"), clean.camera_image("base")
     assert a is not None and b is not None
     diff = np.asarray(a.pixels, float) - np.asarray(b.pixels, float)

@@ -18,8 +18,8 @@ import pytest
 
 from backends.mujoco_campaign import run_sim_campaign
 from planner.verification import verify
-from proofs.markov import analyze
-from proofs.rates import load_rates
+from proofs.analysis.markov import analyze
+from proofs.analysis.rates import load_rates
 from sim.world import World
 from spec.bundled import resolve_mission_path
 from spec.loader import load_mission

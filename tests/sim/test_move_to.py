@@ -31,7 +31,7 @@ from primitives.robot import (
     Robot,
 )
 from primitives.world_map import Box2D, Pose2D, WorldMap
-from sim import FaultPlan, MujocoRobot, ObstacleAppears, WheelSlip, known_map, load_world
+from sim import MujocoRobot, ObstacleAppears, WheelSlip, WorldFaults, known_map, load_world
 from sim.arm_pose import place_base
 from sim.robot_model import DESCRIPTION
 from sim.robot_proxy import RobotProxy
@@ -40,7 +40,7 @@ from sim.world_loader import footprints, shipped_worlds
 from spec.model import Outcome
 
 R = footprint_radius(DESCRIPTION)  # the base's circumscribed radius, 0.39 m
-SLIP = FaultPlan(slip=WheelSlip(0.05))
+SLIP = WorldFaults(slip=WheelSlip(0.05))
 POS_TOL, YAW_TOL = 0.05, math.radians(3.0)
 
 
@@ -134,7 +134,7 @@ def test_plan_path_picture_writes_the_map_and_returns_the_plan(office_map: World
 
 
 def test_landmark_sightings_match_the_true_geometry(office: World, office_map: WorldMap) -> None:
-    robot = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
+    robot = MujocoRobot(office, seed=0, faults=WorldFaults.ideal())
     det = MarkerDetector(office_map.landmarks, robot.description)
     rng = np.random.default_rng(5)
     geom = MapGeometry.from_map(office_map)
@@ -169,7 +169,7 @@ def test_landmark_sightings_match_the_true_geometry(office: World, office_map: W
 
 
 def _drive(office: World, rgvg: Rgvg, seed: int, legs: Sequence[tuple[str, int | None]],
-           faults: FaultPlan = SLIP, params: MoveToParams | None = None
+           faults: WorldFaults = SLIP, params: MoveToParams | None = None
            ) -> list[tuple[str, Outcome, float, float, int]]:
     """Run MOVE_TO legs on one robot; per leg (target, outcome, position and yaw error of the
     true pose against the target, corrections)."""
@@ -237,7 +237,7 @@ def test_obstacle_on_the_path_fails_back_to_start_then_the_replan_goes_round(
     first = plan_path(office_rgvg, office.start, known_map(office).shelves[0].stand)
     cart_only = MapGeometry.from_boxes((0, 0, 8, 6), (CART,))
     assert cart_only.polyline_clearance(np.asarray(first.waypoints)) == 0.0
-    faults = FaultPlan(slip=WheelSlip(0.05),
+    faults = WorldFaults(slip=WheelSlip(0.05),
                        obstacles=(ObstacleAppears("cart", 1.0, CART.cx, CART.cy, CART.yaw),))
     robot = MujocoRobot(office, seed=1, faults=faults)
     watched = Watched(robot)
@@ -272,7 +272,7 @@ def test_move_to_gives_up_when_the_way_back_is_blocked_too(office: World,
                                                            office_rgvg: Rgvg) -> None:
     ahead = ObstacleAppears("cart", 0.0, 1.9, 4.0, 0.0)
     behind = ObstacleAppears("box", 3.5, office.start.x, office.start.y, 0.0)
-    robot = MujocoRobot(office, seed=2, faults=FaultPlan(slip=WheelSlip(0.05),
+    robot = MujocoRobot(office, seed=2, faults=WorldFaults(slip=WheelSlip(0.05),
                                                          obstacles=(ahead, behind)))
     move = MoveTo(robot, office_rgvg)
     try:

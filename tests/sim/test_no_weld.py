@@ -12,7 +12,7 @@ import numpy as np
 
 from primitives.base import Call
 from primitives.manipulation.pick_out import PickOut
-from sim.faults import FaultPlan
+from sim.faults import WorldFaults
 from sim.mujoco_robot import MujocoRobot
 from sim.world import World
 from tests.sim.grasp_setup import at_pregrasp
@@ -140,5 +140,5 @@ def test_the_scan_finds_a_planted_teleport(tmp_path: Path) -> None:
 
 
 def test_the_model_has_no_equality_even_with_faults(office: World) -> None:
-    r = MujocoRobot(office, seed=1, faults=FaultPlan())
+    r = MujocoRobot(office, seed=1, faults=WorldFaults())
     assert r.model.neq == 0 and r.model.nmocap == sum(o.hidden for o in office.obstacles)

@@ -19,7 +19,7 @@ import pytest
 from primitives.base import Call
 from primitives.manipulation.motions import HandGeometry
 from primitives.manipulation.pick_out import PickOut
-from sim.faults import FaultPlan, TargetFault
+from sim.faults import TargetFault, WorldFaults
 from sim.ground_truth import ground_truth
 from sim.injection import ForcedFailure, Injected, Injector
 from sim.robot_model import FINGER_Y, PALM_DEPTH, PROX_LEN
@@ -106,7 +106,7 @@ def test_a_finger_meeting_the_neighbour_gives_way_and_the_grip_stays_deep(office
 def test_no_book_there_fails_with_the_hand_restored(office: World) -> None:
     """The target is taken away just before the pick: the hand closes on nothing, PICK_OUT
     says Fail, and the arm and fingers are back where they started."""
-    faults = FaultPlan(slip=FaultPlan.ideal().slip, noise=FaultPlan.ideal().noise,
+    faults = WorldFaults(slip=WorldFaults.ideal().slip, noise=WorldFaults.ideal().noise,
                        target=TargetFault("absent", at=0.5))
     scene = at_pregrasp(office, 0, faults=faults)
     r = scene.robot
@@ -160,14 +160,14 @@ def test_a_forced_fail_restores_the_base_and_the_joints(office: World, at: float
 
 @pytest.mark.parametrize("at", [9.0, 11.5, 13.0])
 def test_a_forced_fail_restores_under_the_nominal_fault_plan(office: World, at: float) -> None:
-    """The same with the nominal robot (``FaultPlan()``: 1 % wheel slip, encoder noise; the
+    """The same with the nominal robot (``WorldFaults()``: 1 % wheel slip, encoder noise; the
     scene's seed fixes the streams). Late Fails used to end in Give up: the reversal let the
     book push shove the base 5-8 cm, and the book still held, pushed end-on back along its
     board while the base drove forward, tipped over in the hand and came out lying on the
     wrist (blocking the closing move). The base is now held on odometry during the reversal,
     the held book carried a little higher over the base moves, and the book must end on its
     board."""
-    scene = at_pregrasp(office, 0, faults=FaultPlan())
+    scene = at_pregrasp(office, 0, faults=WorldFaults())
     before = shelf_state(scene.robot)
     _assert_forced_fail_restores(scene, at)
     # the book held at the Fail went back onto its board

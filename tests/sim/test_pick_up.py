@@ -28,7 +28,7 @@ from primitives.manipulation.spine_check import SpineCheck
 from primitives.world_map import Pose2D
 from sim.appearance import AppearanceGap
 from sim.arm_pose import place_base
-from sim.faults import FaultPlan, TargetFault
+from sim.faults import TargetFault, WorldFaults
 from sim.ground_truth import ground_truth
 from sim.known_map import catalogue_entry
 from sim.mujoco_robot import MujocoRobot
@@ -58,8 +58,8 @@ def _desk_book(world: World, lateral: float = 0.0) -> SpineInWorld:
 
 
 def _robot(world: World, off: float, turned: float,
-           faults: FaultPlan | None = None) -> MujocoRobot:
-    r = MujocoRobot(world, seed=3, faults=FaultPlan.ideal() if faults is None else faults)
+           faults: WorldFaults | None = None) -> MujocoRobot:
+    r = MujocoRobot(world, seed=3, faults=WorldFaults.ideal() if faults is None else faults)
     st = desk_stand(world.desk)
     place_base(r, Pose2D(st.x + off, st.y, st.yaw + turned))
     r.step(0.5)
@@ -147,7 +147,7 @@ def _swapped(world: World, check: SpineCheck | None
     look-alike ended from where it stood on the desk, and the base from where it started
     (ground truth, for the test)."""
     r = _robot(world, 0.02, math.radians(1.0),
-               FaultPlan(target=TargetFault("moved", 0.0, LOOK_ALIKE)))
+               WorldFaults(target=TargetFault("moved", 0.0, LOOK_ALIKE)))
     r.step(0.1)  # the swap happens on the first step
     body = r.book_body(LOOK_ALIKE)
     stood, base0 = np.array(r.data.xpos[body]), r.true_pose()
@@ -158,7 +158,7 @@ def _swapped(world: World, check: SpineCheck | None
 
 
 def test_the_target_is_matched_on_the_hand_camera_and_taken(office_return: World) -> None:
-    r = _robot(office_return, 0.02, math.radians(1.0), FaultPlan())
+    r = _robot(office_return, 0.02, math.radians(1.0), WorldFaults())
     pick = PickUp(r, _desk_book(office_return), check=_spine_check(office_return))
     result = pick.run(Call(1, "PICK_UP", "TARGET"))
     assert pick.seen is not None and pick.seen.matched, pick.seen
@@ -189,7 +189,7 @@ def test_control_without_the_look_the_wrong_book_is_taken_with_success(
 def test_the_look_squares_up_to_where_the_spine_was_seen(office_return: World) -> None:
     """The map (or odometry) 3 cm across: unseen, the grasp misses (the test above); with the
     look, the base squares up to where the spine was seen and the book is taken."""
-    r = _robot(office_return, 0.0, 0.0, FaultPlan())
+    r = _robot(office_return, 0.0, 0.0, WorldFaults())
     pick = PickUp(r, _desk_book(office_return, lateral=0.03), check=_spine_check(office_return))
     result = pick.run(Call(1, "PICK_UP", "TARGET"))
     assert pick.seen is not None and pick.seen.lateral_m is not None, pick.seen

@@ -26,7 +26,7 @@ from primitives.manipulation.motions import Hand, Keyframe
 from primitives.manipulation.pick_out import PickOut
 from primitives.manipulation.place import ENTRY_LIFT, PLACE_MOTION, Place
 from primitives.world_map import Pose2D
-from sim.faults import FaultPlan
+from sim.faults import WorldFaults
 from sim.ground_truth import ground_truth
 from sim.mujoco_robot import MujocoRobot
 from sim.robot_proxy import RobotProxy
@@ -79,9 +79,9 @@ class Before:
     base: Pose2D
 
 
-def _picked(world: World, seed: int = 3, faults: FaultPlan | None = None
+def _picked(world: World, seed: int = 3, faults: WorldFaults | None = None
             ) -> tuple[MujocoRobot, PickOut, Scene, Before]:
-    scene = at_pregrasp(world, seed, faults=FaultPlan.ideal() if faults is None else faults)
+    scene = at_pregrasp(world, seed, faults=WorldFaults.ideal() if faults is None else faults)
     r = scene.robot
     d = r.data
     before = Before(d.xpos[scene.body].copy(), d.xquat[scene.body].copy(), _lowest(r),

@@ -12,7 +12,7 @@ from primitives.base import Call
 from primitives.manipulation.pick_out import PickOut
 from primitives.manipulation.release import Release
 from primitives.world_map import Pose2D
-from sim.faults import BookPush, FaultPlan
+from sim.faults import BookPush, WorldFaults
 from sim.ground_truth import ground_truth
 from sim.world import World, desk_stand
 from tests.sim.grasp_setup import at_pregrasp, book_in_hand, drive_to
@@ -20,7 +20,7 @@ from tests.sim.grasp_setup import at_pregrasp, book_in_hand, drive_to
 CARRY_DRIFT = 0.01  # m: the book's centre in the hand frame may move less than this
 
 
-def _picked(world: World, seed: int = 3, faults: FaultPlan | None = None
+def _picked(world: World, seed: int = 3, faults: WorldFaults | None = None
             ) -> tuple[PickOut, object]:
     scene = at_pregrasp(world, seed, faults=faults)
     pick = PickOut(scene.robot, scene.book)
@@ -58,8 +58,8 @@ def test_a_held_book_survives_a_10_m_carry_at_full_speed(office: World) -> None:
 
 def test_a_push_that_tears_the_book_out_is_reported(office: World) -> None:
     # A hard shove on the held book a little after the pick is done (about 13.5 s in).
-    faults = FaultPlan.ideal()
-    faults = FaultPlan(slip=faults.slip, noise=faults.noise,
+    faults = WorldFaults.ideal()
+    faults = WorldFaults(slip=faults.slip, noise=faults.noise,
                        pushes=(BookPush(at=15.0, duration=0.3, force=(0.0, 0.0, -60.0)),))
     pick, scene = _picked(office, faults=faults)
     r = scene.robot

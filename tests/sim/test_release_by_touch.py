@@ -24,7 +24,7 @@ from primitives.manipulation.motion_player import BookEstimate
 from primitives.manipulation.pick_out import PickOut
 from primitives.manipulation.release import Release
 from primitives.world_map import Pose2D
-from sim.faults import FaultPlan
+from sim.faults import WorldFaults
 from sim.ground_truth import ground_truth
 from sim.mujoco_robot import MujocoRobot
 from sim.robot_proxy import RobotProxy
@@ -60,7 +60,7 @@ def book_above_desk(robot: MujocoRobot) -> float:
     return float(d.xpos[body][2] - np.abs(rot[2]) @ half - w.desk.height)
 
 
-def _at_desk(world: World, faults: FaultPlan) -> tuple[MujocoRobot, PickOut]:
+def _at_desk(world: World, faults: WorldFaults) -> tuple[MujocoRobot, PickOut]:
     scene = at_pregrasp(world, 3, faults=faults)
     r = scene.robot
     pick = PickOut(r, scene.book)
@@ -86,7 +86,7 @@ def _held(pick: PickOut) -> BookEstimate:
 
 @pytest.mark.slow
 def test_the_nominal_desk_is_felt_and_the_book_is_let_go_on_it(office: World) -> None:
-    r, pick = _at_desk(office, FaultPlan())
+    r, pick = _at_desk(office, WorldFaults())
     io = OpenWatcher(r)
     release = Release(io, _held(pick), monitor=pick.grasp_monitor)
     result = release.run(Call(6, "RELEASE", "TARGET"))
@@ -103,7 +103,7 @@ def test_the_nominal_desk_is_felt_and_the_book_is_let_go_on_it(office: World) ->
 def test_a_lower_desk_is_not_found_and_the_book_stays_in_the_hand(office: World,
                                                                   lower_by: float) -> None:
     world = _lowered(office, lower_by)
-    r, pick = _at_desk(world, FaultPlan())
+    r, pick = _at_desk(world, WorldFaults())
     io = OpenWatcher(r)
     q0 = r.arm_state().positions
     release = Release(io, _held(pick), monitor=pick.grasp_monitor)  # taught at 0.74 m
@@ -138,7 +138,7 @@ def test_control_a_detector_that_fires_on_noise_drops_the_book_high(
     """The same measurement must catch the book let go in the air by a detector that fires on
     noise (the guard is what keeps the book in the hand over a lower desk)."""
     world = _lowered(office, 0.04)
-    r, pick = _at_desk(world, FaultPlan())
+    r, pick = _at_desk(world, WorldFaults())
     io = OpenWatcher(r)
     release = Release(io, _held(pick), monitor=pick.grasp_monitor)
     monkeypatch.setattr(motion_player, "LandingDetector", WobbleDetector)

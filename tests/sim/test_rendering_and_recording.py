@@ -8,7 +8,7 @@ import cv2
 import mujoco
 import numpy as np
 
-from sim.faults import FaultPlan
+from sim.faults import WorldFaults
 from sim.mujoco_robot import MujocoRobot
 from sim.recording import FrameRecorder, write_frames
 from sim.rendering import CameraRenderer
@@ -32,7 +32,7 @@ def test_write_snapshots(tmp_path: Path) -> None:
 def test_sensor_frames_render_without_shadows_and_repeat_exactly(office: World) -> None:
     """Sensor cameras draw no shadows or reflections (what makes them cheap; bench/sim_speed.py
     measures the speed) while snapshots for people keep both; the same state gives the same frame."""
-    robot = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
+    robot = MujocoRobot(office, seed=0, faults=WorldFaults.ideal())
     sensor = CameraRenderer(robot.model, 320, 240)
     snapshot = CameraRenderer(robot.model, 320, 240, quality=True)
     try:
@@ -54,7 +54,7 @@ def test_culled_geoms_leave_the_frame_unchanged(office: World) -> None:
     pixel for pixel, for the base and hand cameras, a fixed and a free camera, from poses all
     over the room. Controls: geoms are culled at all, and hiding one geom that is in view is
     seen by the comparison."""
-    robot = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
+    robot = MujocoRobot(office, seed=0, faults=WorldFaults.ideal())
     m, d = robot.model, robot.data
     rng = np.random.default_rng(5)
     free = mujoco.MjvCamera()
@@ -94,7 +94,7 @@ def test_culled_geoms_leave_the_frame_unchanged(office: World) -> None:
 
 
 def test_record_gif_and_mp4(office: World, tmp_path: Path) -> None:
-    robot = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
+    robot = MujocoRobot(office, seed=0, faults=WorldFaults.ideal())
     rec = FrameRecorder(robot.model, "overview", 160, 120)
     robot.set_base_twist(0.5, 0.0, 0.0)
     for _ in range(6):

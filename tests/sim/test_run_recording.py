@@ -7,7 +7,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from sim.faults import FaultPlan
+from sim.faults import WorldFaults
 from sim.mujoco_robot import MujocoRobot
 from sim.run_recording import RecordingRobot
 from sim.world import World
@@ -28,7 +28,7 @@ def _robot_share(r: mujoco.Renderer, model: mujoco.MjModel, data: mujoco.MjData,
 
 def test_follow_camera_keeps_the_robot_in_view_where_the_overview_does_not(
         office: World) -> None:
-    robot = MujocoRobot(office, seed=0, faults=FaultPlan.ideal())
+    robot = MujocoRobot(office, seed=0, faults=WorldFaults.ideal())
     rec = RecordingRobot(robot, every=0.5, size=(160, 120))
     seg = mujoco.Renderer(robot.model, 120, 160)
     seg.enable_segmentation_rendering()

@@ -23,7 +23,7 @@ from primitives.perception.search import BookEstimate, Search
 from primitives.world_map import Pose2D, Shelf
 from sim.appearance import Calibration
 from sim.arm_pose import place_base
-from sim.faults import CameraFault, FaultPlan, Occlusion
+from sim.faults import CameraFault, Occlusion, WorldFaults
 from sim.ground_truth import Tolerances, ground_truth
 from sim.known_map import CatalogueEntry, known_map, target_entry
 from sim.mujoco_robot import MujocoRobot
@@ -72,11 +72,11 @@ def _in_true_base(robot: MujocoRobot, p: npt.NDArray[np.float64]) -> npt.NDArray
     return np.array([c * dx + s * dy, -s * dx + c * dy, p[2]])
 
 
-def _without_calibration_error() -> FaultPlan:
+def _without_calibration_error() -> WorldFaults:
     """The default appearance gap with a perfectly calibrated camera: no servo can see past a
     wrong camera model, so the servo's own accuracy is measured without one (the same draws
     otherwise: the calibration is drawn and zeroed, nothing else moves)."""
-    plan = FaultPlan()
+    plan = WorldFaults()
     return dataclasses.replace(plan, appearance=dataclasses.replace(
         plan.appearance, calibration=Calibration(0.0, 0.0, 0.0, 0.0)))
 
@@ -152,7 +152,7 @@ def test_approach_with_the_camera_model_wrong(office: World) -> None:
     """The full default gap, the hand camera's model off by a drawn calibration error (±2 %
     focal, ±3 px, ±3 mm and ±1° of mount): APPROACH still ends at the pre-grasp point within
     the servo's 5 mm plus what that error explains, square to the spine, ``near`` true."""
-    robot = MujocoRobot(office, seed=3, faults=FaultPlan())
+    robot = MujocoRobot(office, seed=3, faults=WorldFaults())
     assert robot.calibration.hand_eye_rotvec != (0.0, 0.0, 0.0)  # the gap is really on
     gap = robot.faults.appearance
     entry = target_entry(office, gap, 3)
@@ -179,7 +179,7 @@ def _found(robot: MujocoRobot, office: World) -> tuple[Shelf, CatalogueEntry, Bo
 
 
 def test_approach_fails_and_restores_when_the_target_is_lost(office: World) -> None:
-    robot = MujocoRobot(office, seed=4, faults=FaultPlan())
+    robot = MujocoRobot(office, seed=4, faults=WorldFaults())
     shelf, entry, estimate = _found(robot, office)
     q0 = tuple(float(v) for v in _true_arm(robot))
     pose0 = robot.true_pose()
@@ -199,7 +199,7 @@ def test_approach_fails_and_restores_when_the_target_is_lost(office: World) -> N
 
 
 def test_approach_fails_and_restores_when_out_of_reach(office: World) -> None:
-    robot = MujocoRobot(office, seed=5, faults=FaultPlan())
+    robot = MujocoRobot(office, seed=5, faults=WorldFaults())
     shelf, entry, estimate = _found(robot, office)
     q0 = tuple(float(v) for v in _true_arm(robot))
     x, y, z = estimate.position_world
@@ -211,7 +211,7 @@ def test_approach_fails_and_restores_when_out_of_reach(office: World) -> None:
 
 
 def test_approach_without_an_estimate_fails_without_moving(office: World) -> None:
-    robot = MujocoRobot(office, seed=6, faults=FaultPlan.ideal())
+    robot = MujocoRobot(office, seed=6, faults=WorldFaults.ideal())
     entry = target_entry(office)
     shelf = known_map(office).shelves[0]
     q0 = tuple(float(v) for v in _true_arm(robot))

@@ -6,8 +6,8 @@ from pathlib import Path
 
 from hypothesis import strategies as st
 
-from proofs import CheckReport, Status
-from proofs.rates import Rates
+from proofs import CheckReport, VerdictStatus
+from proofs.analysis.rates import Rates
 from spec.bundled import bundled_missions
 from spec.loader import load_mission
 from spec.model import Mission, OutcomeRates
@@ -23,8 +23,8 @@ def shipped() -> list[Mission]:
 
 def proved(report: CheckReport, obligation: str) -> bool:
     (v,) = [v for v in report.verdicts if v.obligation == obligation]
-    assert v.status is not Status.UNKNOWN, (obligation, v.message)
-    return v.status is Status.PROVED
+    assert v.status is not VerdictStatus.UNKNOWN, (obligation, v.message)
+    return v.status is VerdictStatus.PROVED
 
 
 _P = st.sampled_from((0.0, 0.05, 0.1, 0.25, 0.3, 0.5, 0.7, 0.9, 1.0))

@@ -7,7 +7,7 @@ from collections import deque
 from pathlib import Path
 
 from planner.model_graph import model_facts
-from proofs.verdict import CheckReport, Status, Verdict
+from proofs.verdict import CheckReport, Verdict, VerdictStatus
 from spec.loader import load_mission, load_mission_text
 from spec.model import Mission, RowKind
 from spec.semantics import Semantics, State
@@ -44,7 +44,7 @@ def oracle_checker(mission: Mission) -> CheckReport:
         ("goal", not f.goal_violations, "goal condition false at GOAL"),
         ("invariant", not f.invariant_violations, "an invariant fails"),
     ):
-        verdicts.append(Verdict(name, Status.PROVED if ok else Status.REFUTED,
+        verdicts.append(Verdict(name, VerdictStatus.PROVED if ok else VerdictStatus.REFUTED,
                                 "proved" if ok else msg, loc, "oracle"))
     return CheckReport(mission, tuple(verdicts), "oracle")
 

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from backends.abstract_backend import BackendFactory
 from campaigns.fault_plans import Schedule
 from planner.executor import Executor, RunResult
-from proofs.traces import state_of
+from proofs.evidence.traces import state_of
 from proofs.verdict import Trace
 from spec.errors import Location
 from spec.expr import EnumType, IntType

@@ -16,10 +16,10 @@ from pathlib import Path
 
 import pytest
 
-import proofs.refinement as refinement
-from proofs import Status, check, recheck
-from proofs.safety import SafetyChecker
-from proofs.traces import replay
+import proofs.engines.refinement as refinement
+from proofs import VerdictStatus, check, recheck
+from proofs.engines.safety import SafetyChecker
+from proofs.evidence.traces import replay
 from proofs.verdict import CheckReport, Verdict
 from spec.loader import load_mission_text
 
@@ -43,11 +43,11 @@ def test_budget_refuted_is_a_replayed_trace_without_exact_queries(
     mission = load_mission_text(hard_mission_text(100, 7, "budget-refuted"), "h.yaml")
     report = check(mission)
     inv = _verdict(report, "invariant:few_fails")
-    assert inv.status is Status.REFUTED, inv.message
+    assert inv.status is VerdictStatus.REFUTED, inv.message
     (trace,) = inv.traces
     assert replay(mission, trace) is None
     assert dict(trace.steps[-1].values)["n"] == 3
-    assert all(v.status is Status.PROVED for v in report.verdicts
+    assert all(v.status is VerdictStatus.PROVED for v in report.verdicts
                if v.obligation != "invariant:few_fails"), \
         [(v.obligation, v.message) for v in report.verdicts]
 
@@ -85,11 +85,11 @@ def test_z3_agrees_with_explicit_on_hard_tables(rows: int, seeds: range,
             z = check(mission)
             e = check(mission, engine="explicit", timeout=5)
             for zv, ev in zip(z.verdicts, e.verdicts, strict=True):
-                assert zv.status is not Status.UNKNOWN, (case, seed, zv.obligation, zv.message)
+                assert zv.status is not VerdictStatus.UNKNOWN, (case, seed, zv.obligation, zv.message)
                 for t in zv.traces:
                     assert replay(mission, t) is None, (case, seed, zv.obligation)
                 compared += 1
-                if ev.status is Status.UNKNOWN:
+                if ev.status is VerdictStatus.UNKNOWN:
                     continue
                 decided += 1
                 assert zv.status is ev.status, (case, seed, zv.obligation, zv.message,
@@ -107,4 +107,4 @@ def test_timeout_bounds_the_exact_fallback_on_a_hard_table(
     report = check(mission, timeout=3)
     assert report.exit_code() == 3
     inv = _verdict(report, "invariant:few_fails")
-    assert inv.status is Status.UNKNOWN and "timeout" in inv.message, inv.message
+    assert inv.status is VerdictStatus.UNKNOWN and "timeout" in inv.message, inv.message

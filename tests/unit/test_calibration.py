@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 
 from campaigns.calibration import estimate_rates, predicted_goal_rate
-from proofs.markov import analyze
-from proofs.rates import parse_rates
+from proofs.analysis.markov import analyze
+from proofs.analysis.rates import parse_rates
 from spec.bundled import resolve_mission_path
 from spec.loader import load_mission
 from spec.model import Mission

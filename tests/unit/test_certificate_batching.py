@@ -11,10 +11,10 @@ import sys
 from pathlib import Path
 
 from proofs import check
-from proofs.certificates import recheck
-from proofs.structure import RowGraph
-from proofs.value_certificates import CONDITIONS_PER_SCRIPT, ValueCertificates, chunked
-from proofs.valuesets import Images, ValueGraph
+from proofs.evidence.certificates import recheck
+from proofs.evidence.value_certificates import CONDITIONS_PER_SCRIPT, ValueCertificates, chunked
+from proofs.model.structure import RowGraph
+from proofs.model.valuesets import Images, ValueGraph
 from proofs.verdict import Certificate
 from spec.loader import load_mission_text
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-import proofs.cores as cores
+import proofs.engines.cores as cores
 from proofs import check
 from spec.loader import load_mission_text
 

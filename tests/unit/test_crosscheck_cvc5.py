@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from proofs import Certificate, check
-from proofs.crosscheck import cvc5_available, cvc5_check_script, cvc5_recheck
+from proofs.export.crosscheck import cvc5_available, cvc5_check_script, cvc5_recheck
 from tests.unit.crosscheck_helpers import shipped
 
 # an external tool: `make test` runs these, `make test-fast` skips them

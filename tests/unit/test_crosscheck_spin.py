@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from aprim.testing.strategies import format_missions as missions
 from proofs import check
-from proofs.crosscheck import cvc5_available, cvc5_recheck, spin_available, spin_check_batch
+from proofs.export.crosscheck import cvc5_available, cvc5_recheck, spin_available, spin_check_batch
 from proofs.export.promela import DSTEP_LIMIT, promela_batch
 from spec.model import Mission
 from tests.unit.crosscheck_helpers import proved, shipped

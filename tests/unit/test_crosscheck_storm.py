@@ -12,8 +12,8 @@ from hypothesis import HealthCheck, given, settings
 
 from aprim.testing.strategies import format_missions as missions
 from proofs import check
-from proofs.crosscheck import storm_analysis, storm_available, storm_verdicts
-from proofs.rates import parse_rates
+from proofs.analysis.rates import parse_rates
+from proofs.export.crosscheck import storm_analysis, storm_available, storm_verdicts
 from spec.model import Mission
 from tests.unit.crosscheck_helpers import proved, shipped
 

@@ -10,8 +10,8 @@ import z3
 
 from proofs import check
 from proofs.export import FORMATS, export
-from proofs.export.commands import GuardedMission, simplify
 from proofs.export.dot import to_dot
+from proofs.export.guarded_commands import GuardedMission, simplify
 from spec.expr import BOOL, BoolOp, Const, Not, Var
 from spec.loader import load_mission_text
 from tests.unit.crosscheck_helpers import shipped

@@ -1,5 +1,5 @@
 """Fairness rankings (issue 14, session 6): a temporal property that holds on fair runs only
-is PROVED with a certificate z3 and cvc5 re-check (``proofs/property_certificates.py``, the
+is PROVED with a certificate z3 and cvc5 re-check (``proofs/evidence/property_certificates.py``, the
 ``pfair``/``prank<j>``/``pfair<j>`` claims). Planted bugs with controls: the Success made
 impossible where the cycle passes (a fair cycle: REFUTED, and the good claims do not re-check
 on the mutant), edited claims, a fairness ranking around an all-runs obligation, and on disk
@@ -19,14 +19,20 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from aprim.testing.strategies import format_mission_texts
-from proofs.certificate_files import MANIFEST, certificate_files, recheck_dir
-from proofs.certificates import recheck
 from proofs.check import check
-from proofs.crosscheck import cvc5_available, cvc5_recheck
-from proofs.property_certificates import KIND, Claim, PropertyCertificates, Triple, read_claims
-from proofs.property_check import RECHECKED, check_properties, obligations
-from proofs.traces import replay
-from proofs.verdict import Certificate, CheckReport, Status, Verdict
+from proofs.engines.property_check import RECHECKED, check_properties, obligations
+from proofs.evidence.certificate_files import MANIFEST, certificate_files, recheck_dir
+from proofs.evidence.certificates import recheck
+from proofs.evidence.property_certificates import (
+    KIND,
+    Claim,
+    PropertyCertificates,
+    Triple,
+    read_claims,
+)
+from proofs.evidence.traces import replay
+from proofs.export.crosscheck import cvc5_available, cvc5_recheck
+from proofs.verdict import Certificate, CheckReport, Verdict, VerdictStatus
 from spec.errors import MissionError
 from spec.loader import load_mission_text
 from spec.model import Mission
@@ -73,8 +79,8 @@ def test_a_fair_only_property_is_proved_with_a_fairness_ranking(
         good: tuple[Mission, Verdict]) -> None:
     m, v = good
     (all_runs,) = check_properties(_mission(GOOD, fair=False), engine="z3")
-    assert all_runs.status is Status.REFUTED  # the unfair loop is a counterexample on all runs
-    assert v.status is Status.PROVED and v.certificate is not None, v.message
+    assert all_runs.status is VerdictStatus.REFUTED  # the unfair loop is a counterexample on all runs
+    assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
     assert "a fairness ranking" in v.message and RECHECKED not in v.message
     assert recheck(v.certificate)
     claims, _ = _claims(v.certificate)
@@ -83,7 +89,7 @@ def test_a_fair_only_property_is_proved_with_a_fairness_ranking(
         answers = cvc5_recheck(v.certificate)
         assert answers and all(a.answer == "unsat" for a in answers), answers
     (checked,) = [x for x in check(m).verdicts if x.obligation == "property:g"]
-    assert checked.status is Status.PROVED and checked.message.endswith(RECHECKED)
+    assert checked.status is VerdictStatus.PROVED and checked.message.endswith(RECHECKED)
 
 
 def test_a_fair_cycle_is_refuted_and_the_good_claims_do_not_prove_it(
@@ -96,7 +102,7 @@ def test_a_fair_cycle_is_refuted_and_the_good_claims_do_not_prove_it(
     assert v.certificate is not None
     bad = _mission(BAD)
     (r,) = check_properties(bad, engine="z3")
-    assert r.status is Status.REFUTED and "fair runs" in r.message, r.message
+    assert r.status is VerdictStatus.REFUTED and "fair runs" in r.message, r.message
     (trace,) = r.traces
     assert trace.loop_start is not None and replay(bad, trace) is None
     claims, rmax = _claims(v.certificate)
@@ -177,9 +183,9 @@ def test_table1_fair_verdicts_are_certified() -> None:
                              " fair: true}",
                      "safe": "{formula: 'absence(primitive == SEARCH and holding)', fair: true}"})
     got = {v.obligation: v for v in check_properties(m, engine="z3")}
-    assert got["property:resp"].status is Status.REFUTED
+    assert got["property:resp"].status is VerdictStatus.REFUTED
     v = got["property:safe"]
-    assert v.status is Status.PROVED and v.certificate is not None and recheck(v.certificate)
+    assert v.status is VerdictStatus.PROVED and v.certificate is not None and recheck(v.certificate)
 
 
 def test_a_nested_fairness_ranking_for_the_book_mission_without_budgets() -> None:
@@ -192,7 +198,7 @@ def test_a_nested_fairness_ranking_for_the_book_mission_without_budgets() -> Non
         "\nproperties:\n  ends: {formula: '" + ENDS + "', fair: true}\n")
     m = load_mission_text(text, "book_no_budgets.yaml")
     (v,) = [x for x in check_properties(m, engine="z3") if x.obligation == "property:ends"]
-    assert v.status is Status.PROVED and v.certificate is not None, v.message
+    assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
     assert recheck(v.certificate)
     claims, rmax = _claims(v.certificate)
     assert any(h != "(- 1)" for c in claims.values() for _, h in c.inner)
@@ -202,7 +208,7 @@ def test_a_nested_fairness_ranking_for_the_book_mission_without_budgets() -> Non
     assert not recheck(_scripts(m, no_inner_help, rmax))  # the second round is needed
     (a,) = [x for x in check_properties(with_property(m, ENDS, name="all"), engine="explicit")
             if x.obligation == "property:all"]
-    assert a.status is Status.REFUTED
+    assert a.status is VerdictStatus.REFUTED
 
 
 # ---------------------------------------------------------------- slow: random fair pairs
@@ -235,11 +241,11 @@ def test_fair_random_pairs_agree_and_are_certified() -> None:
         (z,) = check_properties(fair, engine="z3")
         (e,) = check_properties(fair, engine="explicit")
         assert z.status is e.status, (text, z.message, e.message)
-        if z.status is not Status.PROVED:
+        if z.status is not VerdictStatus.PROVED:
             return
         assert z.certificate is not None and recheck(z.certificate), z.message
         (a,) = check_properties(with_property(m, text), engine="explicit")
-        if a.status is Status.REFUTED:
+        if a.status is VerdictStatus.REFUTED:
             fair_only.append(text)
             if cvc5_available():
                 answers = cvc5_recheck(z.certificate)
@@ -269,7 +275,7 @@ def test_fair_only_claims_never_prove_a_refuted_mutant() -> None:
         text = data.draw(st.sampled_from(LIVE) | formulas(m))
         (z,) = check_properties(with_property(m, text, fair=True), engine="z3")
         (a,) = check_properties(with_property(m, text), engine="explicit")
-        if z.status is not Status.PROVED or a.status is not Status.REFUTED:
+        if z.status is not VerdictStatus.PROVED or a.status is not VerdictStatus.REFUTED:
             return
         assert z.certificate is not None, z.message
         tally["fair-only"] += 1
@@ -289,7 +295,7 @@ def test_fair_only_claims_never_prove_a_refuted_mutant() -> None:
                         continue  # e.g. a CHANGE row's ok pointing at itself
                     mu = with_property(mu, text, fair=True)
                     (r,) = check_properties(mu, engine="explicit")
-                    if r.status is not Status.REFUTED:
+                    if r.status is not VerdictStatus.REFUTED:
                         continue
                     try:
                         cert = _scripts(mu, claims, rmax)

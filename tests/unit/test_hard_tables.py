@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from proofs import Status, check, recheck
-from proofs.traces import replay
+from proofs import VerdictStatus, check, recheck
+from proofs.evidence.traces import replay
 from spec.loader import load_mission_text
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "bench"))
@@ -30,16 +30,16 @@ def _decide(case: str, rows: int, seed: int) -> None:
     mission = load_mission_text(hard_mission_text(rows, seed, case), "hard.yaml")
     z = check(mission)
     e = check(mission, engine="explicit", timeout=120)
-    got = {v.obligation for v in z.verdicts if v.status is Status.REFUTED}
-    assert all(v.status is not Status.UNKNOWN for v in z.verdicts), \
+    got = {v.obligation for v in z.verdicts if v.status is VerdictStatus.REFUTED}
+    assert all(v.status is not VerdictStatus.UNKNOWN for v in z.verdicts), \
         [(v.obligation, v.message) for v in z.verdicts]
     assert got == REFUTED[case], (case, got)
     for zv, ev in zip(z.verdicts, e.verdicts, strict=True):
-        assert ev.status is Status.UNKNOWN or ev.status is zv.status, \
+        assert ev.status is VerdictStatus.UNKNOWN or ev.status is zv.status, \
             (case, zv.obligation, zv.message, ev.message)
         for t in zv.traces:
             assert replay(mission, t) is None, (case, zv.obligation, t.render())
-        if zv.status is Status.PROVED and zv.certificate is not None:
+        if zv.status is VerdictStatus.PROVED and zv.certificate is not None:
             assert recheck(zv.certificate), (case, zv.obligation)
 
 

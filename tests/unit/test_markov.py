@@ -13,14 +13,14 @@ from hypothesis import strategies as st
 
 from aprim.testing.strategies import format_missions as missions
 from planner.model_graph import model_facts
-from proofs.markov import Analysis, analyze
-from proofs.rates import Rates, parse_rates
+from proofs.analysis.markov import Analysis, analyze
+from proofs.analysis.rates import Rates, parse_rates
 from spec.errors import SpecError
 from spec.model import Mission
 from tests.unit.crosscheck_helpers import rates_for, shipped
 
 try:
-    from proofs.crosscheck import storm_analysis, storm_available, storm_longest_run
+    from proofs.export.crosscheck import storm_analysis, storm_available, storm_longest_run
     HAVE_STORM = storm_available()
 except ImportError:  # pragma: no cover - the module itself needs nothing optional
     HAVE_STORM = False

@@ -16,8 +16,7 @@ from planner.registry import Registry
 from planner.search import PlanStatus
 from planner.verification import Verification, verify
 from primitives.base import Call, PrimitiveResult, Status
-from proofs.verdict import CheckReport, Verdict
-from proofs.verdict import Status as VStatus
+from proofs.verdict import CheckReport, Verdict, VerdictStatus
 from spec.errors import SpecError
 from spec.expr import Value
 from spec.model import Outcome
@@ -81,7 +80,7 @@ def test_refused_when_a_verdict_is_not_proved() -> None:
 
     def refuting(mission):  # type: ignore[no-untyped-def]
         good = oracle_checker(mission)
-        bad = Verdict("termination", VStatus.REFUTED, "rows 1->1 repeat forever", mission.loc,
+        bad = Verdict("termination", VerdictStatus.REFUTED, "rows 1->1 repeat forever", mission.loc,
                       "test")
         return CheckReport(mission, good.verdicts + (bad,), "test")
 

@@ -7,8 +7,8 @@ from hypothesis import HealthCheck, given, settings
 from tiers import examples
 
 from aprim.testing.strategies import format_missions as missions
-from proofs import Status, check, recheck
-from proofs.traces import replay
+from proofs import VerdictStatus, check, recheck
+from proofs.evidence.traces import replay
 from spec.model import Mission
 
 
@@ -27,11 +27,11 @@ def _z3_agrees_with_explicit(mission: Mission) -> None:
     e = check(mission, engine="explicit")
     assert [v.obligation for v in z.verdicts] == [v.obligation for v in e.verdicts]
     for zv, ev in zip(z.verdicts, e.verdicts):
-        assert ev.status is not Status.UNKNOWN
+        assert ev.status is not VerdictStatus.UNKNOWN
         assert zv.status is ev.status, (zv.obligation, zv.message, ev.message)
         for trace in zv.traces + ev.traces:
             assert replay(mission, trace) is None, (zv.obligation, trace.render())
-        if zv.status is Status.PROVED and zv.certificate is not None:
+        if zv.status is VerdictStatus.PROVED and zv.certificate is not None:
             assert recheck(zv.certificate), zv.obligation
     assert set(z.warnings) <= set(e.warnings)
 
@@ -43,7 +43,7 @@ def test_symbolic_path_agrees_with_explicit(examples: int) -> None:
 
 
 def _symbolic_agrees(mission: Mission) -> None:
-    import proofs.z3_engine as engine
+    import proofs.engines.z3_engine as engine
 
     saved = engine.MAX_VALUE_NODES
     engine.MAX_VALUE_NODES = 0
@@ -63,7 +63,7 @@ _VARIABLE_FREE = settings(max_examples=100, derandomize=True, database=None, dea
 
 
 def _agree_without_unknown(mission: Mission, symbolic: bool) -> None:
-    import proofs.z3_engine as engine
+    import proofs.engines.z3_engine as engine
 
     saved = engine.MAX_VALUE_NODES
     if symbolic:
@@ -74,11 +74,11 @@ def _agree_without_unknown(mission: Mission, symbolic: bool) -> None:
         engine.MAX_VALUE_NODES = saved
     e = check(mission, engine="explicit")
     for zv, ev in zip(z.verdicts, e.verdicts, strict=True):
-        assert zv.status is not Status.UNKNOWN, (zv.obligation, zv.message)
+        assert zv.status is not VerdictStatus.UNKNOWN, (zv.obligation, zv.message)
         assert zv.status is ev.status, (zv.obligation, zv.message, ev.message)
         for trace in zv.traces:
             assert replay(mission, trace) is None, (zv.obligation, trace.render())
-        if zv.status is Status.PROVED and zv.certificate is not None:
+        if zv.status is VerdictStatus.PROVED and zv.certificate is not None:
             assert recheck(zv.certificate), zv.obligation
 
 

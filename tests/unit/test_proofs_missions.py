@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 import z3
 
-from proofs import Status, Trace, check, recheck, to_smtlib
-from proofs.explicit import check_explicit
-from proofs.traces import replay
+from proofs import Trace, VerdictStatus, check, recheck, to_smtlib
+from proofs.engines.explicit import check_explicit
+from proofs.evidence.traces import replay
 from proofs.verdict import Certificate, CheckReport
 from spec.loader import load_mission
 from spec.model import Mission
@@ -91,14 +91,14 @@ def test_a_tampered_certificate_fails(reports: dict[tuple[str, str], CheckReport
 def test_table1_refutations(reports: dict[tuple[str, str], CheckReport], engine: str) -> None:
     report = reports["table1", engine]
     v = {x.obligation: x for x in report.verdicts}
-    assert v["reachable"].status is Status.PROVED
-    assert v["goal"].status is Status.PROVED
+    assert v["reachable"].status is VerdictStatus.PROVED
+    assert v["goal"].status is VerdictStatus.PROVED
     stuck = v["no-stuck"]
-    assert stuck.status is Status.REFUTED
+    assert stuck.status is VerdictStatus.REFUTED
     assert stuck.traces[0].steps[-1].row == 10
     assert stuck.traces[0].stuck == "row 10 CHANGE(TARGET) has no successor on ok"
     term = v["termination"]
-    assert term.status is Status.REFUTED
+    assert term.status is VerdictStatus.REFUTED
     stuck_traces = [t for t in term.traces if t.stuck]
     lassos = [t for t in term.traces if t.loop_start is not None]
     assert [t.steps[-1].row for t in stuck_traces] == [10]
@@ -118,8 +118,8 @@ def test_explicit_state_cap_gives_unknown(book: Mission) -> None:
     result = check_explicit(book, max_states=50)
     assert not result.complete
     statuses = {v.obligation: v.status for v in result.verdicts}
-    assert statuses["no-stuck"] is Status.UNKNOWN
-    assert statuses["termination"] is Status.UNKNOWN
+    assert statuses["no-stuck"] is VerdictStatus.UNKNOWN
+    assert statuses["termination"] is VerdictStatus.UNKNOWN
     assert "state cap" in result.verdicts[2].message
 
 
@@ -151,9 +151,9 @@ def test_bad_arguments(book: Mission) -> None:
 
 def test_symbolic_path(book: Mission, table1: Mission, monkeypatch: pytest.MonkeyPatch) -> None:
     """With the value graph out of reach, the all-Spacer path decides the shipped missions."""
-    import proofs.z3_engine as engine
+    import proofs.engines.z3_engine as engine
 
     monkeypatch.setattr(engine, "MAX_VALUE_NODES", 0)
     assert check(book).all_proved
     statuses = {v.obligation: v.status for v in check(table1).verdicts}
-    assert statuses["no-stuck"] is Status.REFUTED and statuses["termination"] is Status.REFUTED
+    assert statuses["no-stuck"] is VerdictStatus.REFUTED and statuses["termination"] is VerdictStatus.REFUTED

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from proofs import Status, check
-from proofs.traces import replay
+from proofs import VerdictStatus, check
+from proofs.evidence.traces import replay
 from spec.loader import load_mission_text
 
 BOOK = (Path(__file__).resolve().parents[2] / "spec" / "missions" / "book_fetch.yaml").read_text()
@@ -50,7 +50,7 @@ def test_mutant_is_caught(name: str, engine: str) -> None:
     mission = load_mission_text(text, "mutant.yaml")
     report = check(mission, engine=engine)
     verdict = next(v for v in report.verdicts if v.obligation == obligation)
-    assert verdict.status is Status.REFUTED, (name, verdict.message)
+    assert verdict.status is VerdictStatus.REFUTED, (name, verdict.message)
     assert verdict.traces
     for trace in verdict.traces:
         assert replay(mission, trace) is None, trace.render()

@@ -7,8 +7,8 @@ from hypothesis import HealthCheck, given, settings
 from tiers import examples
 
 from aprim.testing.strategies import format_missions as missions
-from proofs.explicit import check_explicit
-from proofs.traces import replay
+from proofs.engines.explicit import check_explicit
+from proofs.evidence.traces import replay
 from spec.model import Mission
 
 

@@ -13,12 +13,12 @@ import sys
 import pytest
 
 from planner.executor import RunStatus
-from proofs.certificates import recheck
 from proofs.check import check
-from proofs.ltl_lasso import holds_on_trace
-from proofs.property_check import check_properties
-from proofs.traces import replay
-from proofs.verdict import Certificate, Status, Verdict
+from proofs.engines.ltl_lasso import holds_on_trace
+from proofs.engines.property_check import check_properties
+from proofs.evidence.certificates import recheck
+from proofs.evidence.traces import replay
+from proofs.verdict import Certificate, Verdict, VerdictStatus
 from spec import ltl
 from spec.errors import Location, SpecError
 from spec.expr import BOOL
@@ -124,7 +124,7 @@ def test_book_mission_proves_its_properties_and_the_safe_giveup() -> None:
     verdicts = check_properties(book(), engine="explicit")
     names = {v.obligation for v in verdicts}
     assert _REQUIRED <= names and len(names) >= 6
-    bad = [(v.obligation, v.message) for v in verdicts if v.status is not Status.PROVED]
+    bad = [(v.obligation, v.message) for v in verdicts if v.status is not VerdictStatus.PROVED]
     assert not bad
     giveup = next(v for v in verdicts if v.obligation == "giveup")
     # a primitive's own Give up is information, not the obligation
@@ -140,17 +140,17 @@ def test_book_mission_before_the_repair_gives_up_holding() -> None:
                          "primitive: MOVE_TO, param: START,")],
                        {"hold_until_release": RESPONSE})
     verdicts = {v.obligation: v for v in check_properties(m, engine="explicit")}
-    assert verdicts["giveup"].status is Status.REFUTED
+    assert verdicts["giveup"].status is VerdictStatus.REFUTED
     (trace,) = verdicts["giveup"].traces
     assert trace.steps[-1].row == 8 and dict(trace.steps[-1].values)["holding"] is True
-    assert verdicts["property:hold_until_release"].status is Status.REFUTED
+    assert verdicts["property:hold_until_release"].status is VerdictStatus.REFUTED
 
 
 def test_table1_refutes_the_response_property_with_a_lasso() -> None:
     m = table1_with({"hold_until_release": RESPONSE})
     for engine in ("explicit", "z3"):
         (v,) = check_properties(m, engine=engine)
-        assert v.status is Status.REFUTED, v.message
+        assert v.status is VerdictStatus.REFUTED, v.message
         (trace,) = v.traces
         assert trace.loop_start is not None and "lasso" in v.message
         assert replay(m, trace) is None
@@ -199,10 +199,10 @@ def test_planted_mutation_per_pattern_is_refuted_and_replays(pattern: str) -> No
     formula, mutation = _MUTANTS[pattern]
     original = book_text_with([], {"p": formula})
     (ok,) = _only(check_properties(original, engine="explicit"), "property:p")
-    assert ok.status is Status.PROVED, ok.message  # control: the shipped table satisfies it
+    assert ok.status is VerdictStatus.PROVED, ok.message  # control: the shipped table satisfies it
     mutant = book_text_with(mutation, {"p": formula})
     (v,) = _only(check_properties(mutant, engine="explicit"), "property:p")
-    assert v.status is Status.REFUTED, v.message
+    assert v.status is VerdictStatus.REFUTED, v.message
     (trace,) = v.traces
     assert replay(mutant, trace) is None                       # explicit semantics
     assert not holds_on_trace(mutant, mutant.properties[0].formula, trace)
@@ -224,7 +224,7 @@ def test_certificates_recheck_and_a_tampered_one_does_not() -> None:
                      "pick_after_located": "precedence(located, primitive == PICK_OUT)"})
     report = check(m)
     props = [v for v in report.verdicts if v.obligation.startswith("property:")]
-    assert props and all(v.status is Status.PROVED for v in props)
+    assert props and all(v.status is VerdictStatus.PROVED for v in props)
     for v in props:
         assert v.certificate is not None and v.certificate.kind == "ltl-invariant"
         assert recheck(v.certificate)
@@ -242,7 +242,7 @@ def test_fairness_is_owed_only_where_success_is_possible() -> None:
     with row 3's ok keeping x true, every loop enters row 1 where it can succeed: PROVED."""
     m = load_mission_text(FAIR_ROW.replace("POST", "not x"), "fair_row.yaml")
     (v,) = check_properties(m, engine="explicit")
-    assert v.status is Status.REFUTED and "fair runs" in v.message, v.message
+    assert v.status is VerdictStatus.REFUTED and "fair runs" in v.message, v.message
     (trace,) = v.traces
     assert trace.loop_start is not None and replay(m, trace) is None
     assert not holds_on_trace(m, m.properties[0].formula, trace)
@@ -250,7 +250,7 @@ def test_fairness_is_owed_only_where_success_is_possible() -> None:
     assert all(s.row != 1 or dict(s.values)["x"] is False for s in loop)
     control = load_mission_text(FAIR_ROW.replace("POST", "x"), "fair_row.yaml")
     (c,) = check_properties(control, engine="explicit")
-    assert c.status is Status.PROVED, c.message
+    assert c.status is VerdictStatus.PROVED, c.message
 
 
 def test_fair_runs_on_request() -> None:
@@ -258,7 +258,7 @@ def test_fair_runs_on_request() -> None:
     refuted only by a run that stops (RELEASE fails, row 9, GIVEUP holding)."""
     m = table1_with({"resp": "{formula: '" + RESPONSE + "', fair: true}"})
     (v,) = check_properties(m, engine="explicit")
-    assert v.status is Status.REFUTED and "fair runs" in v.message
+    assert v.status is VerdictStatus.REFUTED and "fair runs" in v.message
     (trace,) = v.traces
     assert trace.loop_start is None and trace.steps[-1].row == 8
     m2 = table1_with({"goal": "{formula: 'eventually primitive == GOAL or "
@@ -267,5 +267,5 @@ def test_fair_runs_on_request() -> None:
     all_runs = table1_with({"goal": "eventually primitive == GOAL or "
                                     "eventually primitive == GIVEUP"})
     (v3,) = check_properties(all_runs, engine="explicit")
-    assert v3.status is Status.REFUTED  # the Fail self-loops run forever
-    assert v2.status is Status.REFUTED  # row 10 CHANGE is stuck: a run may stop there
+    assert v3.status is VerdictStatus.REFUTED  # the Fail self-loops run forever
+    assert v2.status is VerdictStatus.REFUTED  # row 10 CHANGE is stuck: a run may stop there

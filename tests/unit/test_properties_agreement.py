@@ -14,14 +14,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from aprim.testing.strategies import format_missions as missions
-from proofs.certificates import recheck
-from proofs.crosscheck import spin_available
+from proofs.engines.ltl_lasso import holds_on_trace
+from proofs.engines.property_check import check_properties
+from proofs.evidence.certificates import recheck
+from proofs.evidence.traces import replay
+from proofs.export.crosscheck import spin_available
 from proofs.export.promela_ltl import exportable
-from proofs.ltl_lasso import holds_on_trace
-from proofs.property_check import check_properties
-from proofs.property_spin import spin_properties
-from proofs.traces import replay
-from proofs.verdict import Status
+from proofs.export.property_spin import spin_properties
+from proofs.verdict import VerdictStatus
 from spec.loader import load_mission_text
 from spec.model import Mission
 from tests.unit.property_helpers import (
@@ -38,12 +38,12 @@ _SETTINGS = dict(deadline=None, derandomize=True,
                                         HealthCheck.filter_too_much])
 
 
-def _engines_agree(m: Mission) -> Status:
+def _engines_agree(m: Mission) -> VerdictStatus:
     (z,) = check_properties(m, engine="z3")
     (e,) = check_properties(m, engine="explicit")
     assert z.status is e.status, (m.properties[0].text, z.message, e.message)
-    assert z.status is not Status.UNKNOWN, z.message
-    if z.status is Status.PROVED:
+    assert z.status is not VerdictStatus.UNKNOWN, z.message
+    if z.status is VerdictStatus.PROVED:
         assert z.certificate is not None and recheck(z.certificate), z.message
     else:
         for v in (z, e):
@@ -65,7 +65,7 @@ def test_both_verdicts_occur_among_fixed_pairs() -> None:
     """Control for the random test: the generator's kind of formula gives both answers."""
     t1 = table1_with({"r": RESPONSE, "a": "absence(primitive == SEARCH and holding)"})
     got = {_engines_agree(with_property(t1, p.text)) for p in t1.properties}
-    assert got == {Status.PROVED, Status.REFUTED}
+    assert got == {VerdictStatus.PROVED, VerdictStatus.REFUTED}
 
 
 #: Rows 1 and 2 fail to each other forever (an unfair loop: row 2's Success is always possible)
@@ -92,8 +92,8 @@ def test_engines_agree_on_fair_only_pairs() -> None:
     z3 engine's certificate, a fairness ranking, re-checked) and refute them on all runs."""
     for text, formula in FAIR_ONLY:
         m = load_mission_text(text, "fair_only.yaml")
-        assert _engines_agree(with_property(m, formula, fair=True)) is Status.PROVED, formula
-        assert _engines_agree(with_property(m, formula)) is Status.REFUTED, formula
+        assert _engines_agree(with_property(m, formula, fair=True)) is VerdictStatus.PROVED, formula
+        assert _engines_agree(with_property(m, formula)) is VerdictStatus.REFUTED, formula
 
 
 def _spin_batch(pairs: list[Mission], workdir: Path) -> int:
@@ -104,7 +104,7 @@ def _spin_batch(pairs: list[Mission], workdir: Path) -> int:
         for obligation, holds in spin.items():
             v = ours[obligation]
             assert holds is not None, (m.name, obligation)
-            assert holds == (v.status is Status.PROVED), (m.properties, obligation, v.message)
+            assert holds == (v.status is VerdictStatus.PROVED), (m.properties, obligation, v.message)
             compared += 1
     return compared
 
@@ -138,5 +138,5 @@ def test_spin_agrees_on_every_shipped_property(tmp_path: Path) -> None:
     assert len(exported) >= 4
     assert _spin_batch([b, t1], tmp_path) == len(exported) + 1 + 2
     for v in check_properties(b, engine="z3"):  # every shipped proof certified, re-checked
-        assert v.status is Status.PROVED and v.certificate is not None, v.message
+        assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
         assert recheck(v.certificate), v.obligation

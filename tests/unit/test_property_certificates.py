@@ -1,5 +1,5 @@
 """Certificates of temporal properties that do not enumerate the product (issue 14,
-``proofs/property_certificates.py``): planted bugs with controls — an edited invariant, an
+``proofs/evidence/property_certificates.py``): planted bugs with controls — an edited invariant, an
 edited ranking, another property's or another mission's claims, an edit outside the claims —
 and, in the slow tier, every property of the book mission certified through the CLI and
 re-checked by z3 and cvc5 with ``aprim recheck``, and a larger product."""
@@ -15,12 +15,18 @@ from pathlib import Path
 
 import pytest
 
-from proofs.certificate_files import MANIFEST, certificate_files, recheck_dir
-from proofs.certificates import recheck
-from proofs.crosscheck import cvc5_available
-from proofs.property_certificates import KIND, Claim, PropertyCertificates, Triple, read_claims
-from proofs.property_check import check_properties, obligations
-from proofs.verdict import Certificate, CheckReport, Status, Verdict
+from proofs.engines.property_check import check_properties, obligations
+from proofs.evidence.certificate_files import MANIFEST, certificate_files, recheck_dir
+from proofs.evidence.certificates import recheck
+from proofs.evidence.property_certificates import (
+    KIND,
+    Claim,
+    PropertyCertificates,
+    Triple,
+    read_claims,
+)
+from proofs.export.crosscheck import cvc5_available
+from proofs.verdict import Certificate, CheckReport, Verdict, VerdictStatus
 from spec.loader import load_mission_text
 from spec.model import Mission
 from tests.unit.property_helpers import BOOK, RESPONSE, book_text_with, table1_with
@@ -63,7 +69,7 @@ def response() -> tuple[Mission, Verdict]:
 def test_a_large_product_is_certified_without_enumerating_it(
         response: tuple[Mission, Verdict]) -> None:
     m, v = response
-    assert v.status is Status.PROVED and "certificate built" in v.message, v.message
+    assert v.status is VerdictStatus.PROVED and "certificate built" in v.message, v.message
     assert "re-checked" not in v.message  # check_properties builds it; proofs.check re-checks
     assert v.certificate is not None and v.certificate.kind == KIND
     assert recheck(v.certificate)
@@ -95,7 +101,7 @@ def test_an_edited_ranking_is_rejected_for_liveness_only() -> None:
     safe = book_text_with([], {"p": NEVER_SEARCH_HOLDING})
     for m, needs_rank in ((live, True), (safe, False)):
         v = _one(m)
-        assert v.status is Status.PROVED and v.certificate is not None, v.message
+        assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
         claims, rmax = _claims(v.certificate)
         flat = {t: Claim(c.inv, "0", c.acc) for t, c in claims.items()}
         assert recheck(_scripts(m, claims, rmax))
@@ -113,7 +119,7 @@ def test_another_propertys_claims_do_not_prove_a_false_one(
     assert v.certificate is not None
     claims, rmax = _claims(v.certificate)
     other = book_text_with([], {"p": "absence(holding and at == goal and outcome == fail)"})
-    assert _one(other).status is Status.REFUTED
+    assert _one(other).status is VerdictStatus.REFUTED
     (ob,) = [o for o in obligations(other) if o.name == "property:p"]
     pc = PropertyCertificates(other, ob.formula)
     fits = {t: c for t, c in claims.items() if t[2] < len(pc.aut.nodes)}
@@ -126,7 +132,7 @@ def test_the_real_claims_do_not_prove_a_mutant(response: tuple[Mission, Verdict]
     _, v = response
     assert v.certificate is not None
     mutant = book_text_with(NO_BUDGET, {"p": RESPONSE})
-    assert _one(mutant).status is Status.REFUTED
+    assert _one(mutant).status is VerdictStatus.REFUTED
     claims, rmax = _claims(v.certificate)
     assert not recheck(_scripts(mutant, claims, rmax))
 
@@ -135,11 +141,11 @@ def test_a_certificate_that_does_not_recheck_is_not_reported_proved(
         monkeypatch: pytest.MonkeyPatch) -> None:
     """The certificate builder planted to claim the start state away: ``aprim check`` turns
     the proof UNKNOWN (exit 3) instead of reporting it PROVED; control: unplanted, PROVED."""
-    import proofs.property_check as pc_module
+    import proofs.engines.property_check as pc_module
     from proofs.check import check
 
     m = table1_with({"p": NEVER_SEARCH_HOLDING})
-    from proofs.property_certificates import certify as real
+    from proofs.evidence.property_certificates import certify as real
 
 
     def planted(product: object, formula: object, deadline: float | None = None,
@@ -155,10 +161,10 @@ def test_a_certificate_that_does_not_recheck_is_not_reported_proved(
         (v,) = [v for v in check(m).verdicts if v.obligation == "property:p"]
         return v
 
-    assert verdict().status is Status.PROVED
+    assert verdict().status is VerdictStatus.PROVED
     monkeypatch.setattr(pc_module, "certify", planted)
     v = verdict()
-    assert v.status is Status.UNKNOWN and "did not re-check" in v.message, v.message
+    assert v.status is VerdictStatus.UNKNOWN and "did not re-check" in v.message, v.message
     assert "certificate re-checked" not in v.message  # the message follows the re-check
 
 
@@ -178,12 +184,12 @@ properties:
 def test_a_property_reading_spent_is_certified_over_every_budget() -> None:
     m = load_mission_text(TINY.replace("RETRIES", "2"), "tiny.yaml")
     v = _one(m)
-    assert v.status is Status.PROVED and v.certificate is not None, v.message
+    assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
     assert recheck(v.certificate)
     claims, rmax = _claims(v.certificate)
     assert any("spent@1" in c.inv for c in claims.values())
     mutant = load_mission_text(TINY.replace("RETRIES", "3"), "tiny3.yaml")
-    assert _one(mutant).status is Status.REFUTED
+    assert _one(mutant).status is VerdictStatus.REFUTED
     assert not recheck(_scripts(mutant, claims, rmax))
 
 
@@ -208,7 +214,7 @@ def test_a_cycle_no_single_variable_ranks_is_ranked_state_by_state() -> None:
     ranks flattened do not."""
     m = load_mission_text(LEX, "lex.yaml")
     v = _one(m)
-    assert v.status is Status.PROVED and v.certificate is not None, v.message
+    assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
     claims, rmax = _claims(v.certificate)
     assert any(c.rank.startswith("(ite ") for c in claims.values())
     assert recheck(v.certificate)
@@ -225,7 +231,7 @@ def test_a_fair_verdict_that_holds_on_all_runs_needs_no_helpful_row() -> None:
                         "fair: true}")
     m = load_mission_text(fair.replace("RETRIES", "2"), "tiny_fair.yaml")
     v = _one(m)
-    assert v.status is Status.PROVED and v.certificate is not None, v.message
+    assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
     assert "a fairness ranking" in v.message and recheck(v.certificate)
     claims, _ = _claims(v.certificate)
     assert claims and all(c.fair == "(- 1)" for c in claims.values())
@@ -236,9 +242,9 @@ def test_the_timeout_covers_building_the_certificate() -> None:
     PROVED without the certificate it owes); control: no deadline, a certificate."""
     import time
 
-    from proofs.ltl_automaton import translate
-    from proofs.property_certificates import certify
-    from proofs.property_product import Product, RunGraph
+    from proofs.engines.ltl_automaton import translate
+    from proofs.engines.property_product import Product, RunGraph
+    from proofs.evidence.property_certificates import certify
     from spec import ltl
 
     m = load_mission_text(TINY.replace("RETRIES", "2"), "tiny.yaml")
@@ -248,7 +254,7 @@ def test_the_timeout_covers_building_the_certificate() -> None:
     cert, _ = certify(product, ob.formula)
     assert cert is not None and recheck(cert)
     (v,) = check_properties(m, engine="z3", timeout=1e-9)
-    assert v.status is Status.UNKNOWN and "timeout" in v.message, v.message
+    assert v.status is VerdictStatus.UNKNOWN and "timeout" in v.message, v.message
 
 
 # ---------------------------------------------------------------- on disk: aprim recheck
@@ -401,6 +407,6 @@ def test_a_larger_mission_is_certified() -> None:
 
     m = load_mission_text(mission_text(40, 47) + PROPERTIES, "scaling_40.yaml")
     verdicts = check_properties(m, engine="z3")
-    proved = [v for v in verdicts if v.status is Status.PROVED]
+    proved = [v for v in verdicts if v.status is VerdictStatus.PROVED]
     assert proved and all(v.certificate is not None and recheck(v.certificate)
                           for v in proved), [v.message for v in verdicts]

@@ -19,12 +19,12 @@ from pathlib import Path
 import pytest
 
 from proofs import check
-from proofs.certificate_assembly import Assembler, read_claims
-from proofs.certificate_files import MANIFEST, mission_digest, recheck_dir
-from proofs.certificate_solvers import Job, run_batch
-from proofs.crosscheck import cvc5_available
+from proofs.evidence.certificate_assembly import Assembler, read_claims
+from proofs.evidence.certificate_files import MANIFEST, mission_digest, recheck_dir
+from proofs.evidence.certificate_solvers import Job, run_batch
+from proofs.export.crosscheck import cvc5_available
+from proofs.export.smtlib import obligation_scripts
 from proofs.report import write_out_dir
-from proofs.smtlib_export import obligation_scripts
 from spec.loader import load_mission, load_mission_text
 from spec.model import Mission
 
@@ -238,7 +238,7 @@ def test_a_proof_without_a_claim_keeps_the_engines_scripts(tmp_path: Path) -> No
     (which would not re-check): its own scripts are written, marked not stand-alone."""
     from dataclasses import replace
 
-    from proofs.certificate_files import certificate_files
+    from proofs.evidence.certificate_files import certificate_files
 
     mission = load_mission(ROOT / "spec" / "missions" / "deliver_through_door.yaml")
     report = check(mission)

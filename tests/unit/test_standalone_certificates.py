@@ -1,7 +1,7 @@
 """Stand-alone certificates (issue #20): the independent transition relation against the
 reference semantics, and every engine proof on random missions re-checked on it.
 
-* The relation of :mod:`proofs.transition_relation`, asked by z3 state by state, has exactly
+* The relation of :mod:`proofs.model.transition_relation`, asked by z3 state by state, has exactly
   the successors ``Semantics.steps`` gives (no more, no fewer) and the same stuck states.
 * Every certificate ``check`` writes for a random mission (value-graph and all-Spacer paths)
   is accepted by ``recheck_dir``; the slow tier adds cvc5, more missions and hard tables.
@@ -18,9 +18,9 @@ from hypothesis import HealthCheck, given, settings
 
 from aprim.testing.strategies import format_missions as missions
 from proofs import check
-from proofs.certificate_files import certificate_files, recheck_dir
-from proofs.crosscheck import cvc5_available
-from proofs.transition_relation import TransitionRelation
+from proofs.evidence.certificate_files import certificate_files, recheck_dir
+from proofs.export.crosscheck import cvc5_available
+from proofs.model.transition_relation import TransitionRelation
 from spec.model import Mission, Outcome, Row
 from spec.semantics import Semantics, State
 
@@ -84,7 +84,7 @@ def test_the_relation_has_exactly_the_semantics_steps(mission: Mission) -> None:
 
 
 def _accepted(mission: Mission, tmp: Path, solvers: tuple[str, ...], symbolic: bool) -> None:
-    import proofs.z3_engine as engine
+    import proofs.engines.z3_engine as engine
 
     saved = engine.MAX_VALUE_NODES
     if symbolic:

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import pytest
 
-from proofs import Status, check
-from proofs.crosscheck import spin_available, spin_check, storm_available, storm_verdicts
+from proofs import VerdictStatus, check
+from proofs.evidence.traces import replay
+from proofs.export.crosscheck import spin_available, spin_check, storm_available, storm_verdicts
 from proofs.export.prism import to_prism
-from proofs.traces import replay
 from spec.loader import load_mission_text
 from spec.model import Mission
 from spec.semantics import Semantics
@@ -40,7 +40,7 @@ def _mission(text: str) -> Mission:
     return load_mission_text(text, "cannot_start.yaml")
 
 
-def _status(mission: Mission, engine: str) -> dict[str, Status]:
+def _status(mission: Mission, engine: str) -> dict[str, VerdictStatus]:
     return {v.obligation: v.status for v in check(mission, engine=engine).verdicts}
 
 
@@ -58,19 +58,19 @@ def test_first_action_row_that_cannot_start(engine: str) -> None:
     mission = _mission(BUGGY)
     report = check(mission, engine=engine)
     got = {v.obligation: v for v in report.verdicts}
-    assert got["reachable"].status is Status.REFUTED, got["reachable"].message
+    assert got["reachable"].status is VerdictStatus.REFUTED, got["reachable"].message
     assert not got["reachable"].traces  # no GOAL witness through the false pre
     stuck = got["no-stuck"]
-    assert stuck.status is Status.REFUTED
+    assert stuck.status is VerdictStatus.REFUTED
     (trace,) = stuck.traces
     assert [s.row for s in trace.steps] == [0, 1]
     assert trace.stuck is not None and "precondition of row 1" in trace.stuck
     row1 = mission.row(1)
     assert row1.pre is not None and stuck.location == row1.pre.loc
     assert replay(mission, trace) is None
-    assert got["termination"].status is Status.REFUTED
+    assert got["termination"].status is VerdictStatus.REFUTED
     # judged on the runs that can happen: no GOAL is reachable, so the goal holds vacuously
-    assert got["goal"].status is Status.PROVED
+    assert got["goal"].status is VerdictStatus.PROVED
     for v in report.verdicts:
         for t in v.traces:
             assert all(s.row != 2 for s in t.steps), (v.obligation, t.render())
@@ -79,11 +79,11 @@ def test_first_action_row_that_cannot_start(engine: str) -> None:
 
 @pytest.mark.parametrize("engine", ["z3", "explicit"])
 def test_control_with_a_true_pre_proves(engine: str) -> None:
-    assert set(_status(_mission(CONTROL), engine).values()) == {Status.PROVED}
+    assert set(_status(_mission(CONTROL), engine).values()) == {VerdictStatus.PROVED}
 
 
 def test_symbolic_path_agrees() -> None:
-    import proofs.z3_engine as z3_engine
+    import proofs.engines.z3_engine as z3_engine
 
     saved = z3_engine.MAX_VALUE_NODES
     z3_engine.MAX_VALUE_NODES = 0

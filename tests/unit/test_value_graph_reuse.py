@@ -18,8 +18,8 @@ from pathlib import Path
 
 import pytest
 
-from proofs.structure import RowGraph
-from proofs.valuesets import Images, ValueGraph
+from proofs.model.structure import RowGraph
+from proofs.model.valuesets import Images, ValueGraph
 from spec.gc_pause import gc_paused
 from spec.loader import load_mission_text
 
@@ -92,9 +92,9 @@ def test_gc_paused_restores_the_collector_state() -> None:
 def test_replays_sharing_a_prefix_give_the_traces_of_replays_from_scratch() -> None:
     """``ValueChecker.replay`` resumes from the states of the last path followed where the
     two paths agree; each answer must be the one a replay from the initial state gives."""
-    from proofs.compositional import ValueChecker
-    from proofs.encoding import Encoding
-    from proofs.safety import SafetyChecker
+    from proofs.engines.compositional import ValueChecker
+    from proofs.engines.safety import SafetyChecker
+    from proofs.model.encoding import Encoding
     from spec.semantics import Semantics
 
     mission = load_mission_text(hard_mission_text(120, 3, "budget-refuted"), "hard.yaml")

@@ -17,9 +17,9 @@ from pathlib import Path
 
 import pytest
 
-from proofs import Status, check, to_smtlib
-from proofs.smtlib_export import ExportTimedOut
-from proofs.traces import replay
+from proofs import VerdictStatus, check, to_smtlib
+from proofs.evidence.traces import replay
+from proofs.export.smtlib import ExportTimedOut
 from spec.loader import load_mission, load_mission_text
 from spec.model import Mission
 from spec.yaml_source import LoadTimedOut
@@ -93,7 +93,7 @@ def _load(text: str) -> Mission:
 def test_z3_decides_wide_posts(text: str) -> None:
     mission = _load(text)
     report = check(mission, timeout=60)
-    assert {v.status for v in report.verdicts} == {Status.PROVED}, \
+    assert {v.status for v in report.verdicts} == {VerdictStatus.PROVED}, \
         [(v.obligation, v.message) for v in report.verdicts]
     for v in report.verdicts:
         for t in v.traces:
@@ -105,7 +105,7 @@ def test_z3_refutes_on_two_wide_ints_with_a_real_trace() -> None:
     mission = _load(_two_ints())
     report = check(mission, timeout=60)
     inv = next(v for v in report.verdicts if v.obligation == "invariant:small")
-    assert inv.status is Status.REFUTED
+    assert inv.status is VerdictStatus.REFUTED
     (trace,) = inv.traces
     assert replay(mission, trace) is None
     last = dict(trace.steps[-1].values)
@@ -117,7 +117,7 @@ def test_z3_refutes_on_two_wide_ints_with_a_real_trace() -> None:
                          ids=["int-1e6", "30-bools", "two-ints"])
 def test_explicit_engine_says_unknown_naming_the_contract(text: str) -> None:
     report = check(_load(text), engine="explicit")
-    unknown = [v for v in report.verdicts if v.status is Status.UNKNOWN]
+    unknown = [v for v in report.verdicts if v.status is VerdictStatus.UNKNOWN]
     assert unknown and all("rows[1].post leaves" in v.message for v in unknown)
     assert report.exit_code() == 3
 
@@ -153,7 +153,7 @@ def test_timeout_bounds_the_whole_check() -> None:
     mission = _load(_long_chain(600))
     short = check(mission, timeout=0.001)
     assert short.exit_code() == 3
-    assert any("timeout" in v.message for v in short.verdicts if v.status is Status.UNKNOWN)
+    assert any("timeout" in v.message for v in short.verdicts if v.status is VerdictStatus.UNKNOWN)
     assert check(mission).exit_code() == 0
 
 

@@ -14,7 +14,7 @@ edge of that row inside it, loses those states (not the row's other states: a ru
 row forever where its Success is impossible and still be fair) and is split again.
 
 Every verdict is computed by brute force over the explicit product;
-``proofs/property_certificates.py`` states its PROVED verdicts as a certificate over the
+``proofs/evidence/property_certificates.py`` states its PROVED verdicts as a certificate over the
 mission's independent transition relation, which a fresh solver re-checks.
 """
 
@@ -23,7 +23,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 
-from proofs.ltl_automaton import Automaton
+from proofs.engines.ltl_automaton import Automaton
 from spec.expr import Expr, Value, evaluate
 from spec.ltl import Atom
 from spec.model import Mission, Outcome

@@ -2,13 +2,13 @@
 
 A proof that the product of the mission with the automaton of ``not φ`` has no accepting run
 is stated over the mission's *independent* transition relation
-(:mod:`proofs.transition_relation`, the one the stand-alone certificates of
-:mod:`proofs.certificate_assembly` use) and three claims per *triple* ``(row, outcome that led
+(:mod:`proofs.model.transition_relation`, the one the stand-alone certificates of
+:mod:`proofs.evidence.certificate_assembly` use) and three claims per *triple* ``(row, outcome that led
 into the state, automaton node)``:
 
 * ``|pinv r o n|`` — an invariant over the variables and the budgets the row carries (those of
   its SCC of the row graph; every budget when a property reads ``spent``): the values the
-  product reaches there, as a disjunction of merged cubes (:func:`proofs.value_certificates.
+  product reaches there, as a disjunction of merged cubes (:func:`proofs.evidence.value_certificates.
   merge_cubes`) — not one cube per product state;
 * ``|prank r o n|`` — an Int rank over the same state (a constant but where a cycle of triples
   is broken only by values: then an ``ite`` over cubes) and ``|pacc r o n|`` — the index of an
@@ -44,8 +44,8 @@ h < 0 avoids an acceptance set, a settled h >= 0 never succeeds again and either
 its Success possible forever (unfair) or settles the next level (docs/properties.md).
 
 What is trusted: the transition relation's generator, this generator and the LTL translation
-(:mod:`proofs.ltl_automaton`, printed in the file's comments). Counterexamples are checked
-independently of all three (:mod:`proofs.ltl_lasso`).
+(:mod:`proofs.engines.ltl_automaton`, printed in the file's comments). Counterexamples are checked
+independently of all three (:mod:`proofs.engines.ltl_lasso`).
 """
 
 from __future__ import annotations
@@ -55,13 +55,13 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
-from proofs.certificate_assembly import CHECK_MARK, CHUNK_MARK, claim_is_term
-from proofs.ltl_automaton import Automaton, translate
-from proofs.property_product import NONE, Product, budget_roles
-from proofs.smt_text import conj, disj
-from proofs.structure import strongly_connected
-from proofs.transition_relation import Move, TransitionRelation, quote
-from proofs.value_certificates import merge_cubes
+from proofs.engines.ltl_automaton import Automaton, translate
+from proofs.engines.property_product import NONE, Product, budget_roles
+from proofs.evidence.certificate_assembly import CHECK_MARK, CHUNK_MARK, claim_is_term
+from proofs.evidence.value_certificates import merge_cubes
+from proofs.model.smt_text import conj, disj
+from proofs.model.structure import strongly_connected
+from proofs.model.transition_relation import Move, TransitionRelation, quote
 from proofs.verdict import Certificate
 from spec import ltl
 from spec.expr import (
@@ -417,7 +417,7 @@ class PropertyCertificates:
 
     def standalone(self, claims: Mapping[Triple, Claim], rmax: int, header: str
                    ) -> tuple[str, tuple[str, ...]]:
-        """The whole problem as one file (the layout of :mod:`proofs.certificate_assembly`:
+        """The whole problem as one file (the layout of :mod:`proofs.evidence.certificate_assembly`:
         prelude, then scopes of definitions and checks) and its check labels."""
         lines = [header, "(set-logic ALL)", self.rel.prelude().rstrip("\n"),
                  "; the automaton of the negated property (the claims are indexed by its nodes):"]
@@ -790,7 +790,7 @@ def read_claims(text: str) -> tuple[dict[Triple, Claim], int] | None:
 
 
 def _pc_for(mission: Mission, obligation: str) -> PropertyCertificates | None:
-    from proofs.property_check import obligations
+    from proofs.engines.property_check import obligations
 
     for ob in obligations(mission):  # a fair one's certificate is a fairness ranking
         if ob.name == obligation:

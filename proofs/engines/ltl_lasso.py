@@ -1,7 +1,7 @@
 """LTL evaluated directly on one ultimately periodic run (a lasso), without any automaton.
 
 The independent judge of counterexamples: a REFUTED verdict's trace must be a path of the model
-(:func:`proofs.traces.replay`) *and* violate the formula by this evaluation. Positions are
+(:func:`proofs.evidence.traces.replay`) *and* violate the formula by this evaluation. Positions are
 ``0..n-1``; the successor of the last is ``loop_start`` (a finite run repeats its last state).
 ``until`` is a least fixpoint, ``release`` a greatest one, each reached in n rounds.
 """

@@ -17,9 +17,9 @@ from collections.abc import Collection, Sequence
 
 import z3
 
-from proofs.encoding import Encoding
-from proofs.structure import Edge, EdgeKind, RowGraph
-from proofs.traces import Fact, follow, make_trace
+from proofs.evidence.traces import Fact, follow, make_trace
+from proofs.model.encoding import Encoding
+from proofs.model.structure import Edge, EdgeKind, RowGraph
 from proofs.verdict import Trace
 from spec.model import Mission
 from spec.semantics import Semantics

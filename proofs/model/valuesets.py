@@ -7,10 +7,10 @@ edge (while ``retries > 0``) and its ``exhausted`` edge. Every real run projects
 of this graph, so:
 
 * a row with no node is unreachable, and a property that holds at every node holds;
-* an infinite run ends in a cycle of the graph's suffix part (see :mod:`proofs.structure`),
+* an infinite run ends in a cycle of the graph's suffix part (see :mod:`proofs.model.structure`),
   so a suffix SCC whose value subgraph is acyclic hosts no infinite run, and a topological
   rank of that subgraph is a ranking function;
-* a path of the graph that replays on the semantics (:func:`proofs.traces.follow`) is a real
+* a path of the graph that replays on the semantics (:func:`proofs.evidence.traces.follow`) is a real
   counterexample; one that does not is left to the exact (counter) queries of z3.
 
 Successor values are computed here, independently of :mod:`spec.semantics` (the z3
@@ -26,7 +26,7 @@ import time
 from collections import deque
 from collections.abc import Mapping, Sequence
 
-from proofs.structure import EdgeKind, contract_signature, strongly_connected
+from proofs.model.structure import EdgeKind, contract_signature, strongly_connected
 from spec.expr import Expr, Value, evaluate, mentioned, uses_old
 from spec.model import Mission, Outcome, Row
 from spec.semantics import MAX_ENUMERATION, EnumerationLimit, guard_allows
@@ -83,7 +83,7 @@ class Images:
 
     def shape(self, row: Row, outcome: Outcome) -> int:
         """The number of ``outcome``'s row shape (rows alike: the same
-        :func:`~proofs.structure.contract_signature`)."""
+        :func:`~proofs.model.structure.contract_signature`)."""
         shape = self._shape_ids.get((row.id, outcome))
         if shape is None:
             sig = contract_signature(row, outcome)

@@ -21,8 +21,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from proofs.smt_text import SmtText, conj, disj, neg
-from proofs.structure import Edge, EdgeKind, RowGraph, contract_signature
+from proofs.model.smt_text import SmtText, conj, disj, neg
+from proofs.model.structure import Edge, EdgeKind, RowGraph, contract_signature
 from spec.expr import Value
 from spec.model import Mission, Outcome
 

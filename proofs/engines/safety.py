@@ -15,14 +15,14 @@ from dataclasses import dataclass
 
 import z3
 
-from proofs.bmc import follow_rows, row_path, shortest_path
-from proofs.certificate_assembly import claims_from_horn
-from proofs.certificates import scripts_for, vacuous_script
-from proofs.chc import ChcResult, solve, verification_conditions
-from proofs.encoding import Encoding
-from proofs.horn import BuildTimeout, Clause, HornSystem
-from proofs.structure import RowGraph
-from proofs.traces import Fact, bridge, follow, make_trace
+from proofs.engines.bmc import follow_rows, row_path, shortest_path
+from proofs.engines.chc import ChcResult, solve, verification_conditions
+from proofs.evidence.certificate_assembly import claims_from_horn
+from proofs.evidence.certificates import scripts_for, vacuous_script
+from proofs.evidence.traces import Fact, bridge, follow, make_trace
+from proofs.model.encoding import Encoding
+from proofs.model.horn import BuildTimeout, Clause, HornSystem
+from proofs.model.structure import RowGraph
 from proofs.verdict import Certificate, Trace
 from spec.model import Mission, Outcome, Row, RowKind
 from spec.semantics import Semantics

@@ -22,7 +22,7 @@ from functools import partial
 
 import z3
 
-from proofs.encoding import Encoding
+from proofs.model.encoding import Encoding
 from proofs.verdict import Trace
 from spec.expr import Expr, mentioned
 from spec.model import Mission, Outcome, Row, RowKind

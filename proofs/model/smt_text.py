@@ -1,6 +1,6 @@
 """SMT-LIB2 text for a mission's contracts and transitions, printed directly (no solver).
 
-The same encoding as :mod:`proofs.encoding` (booleans are ``Bool``; ints and enums are
+The same encoding as :mod:`proofs.model.encoding` (booleans are ``Bool``; ints and enums are
 ``Int``, an enum value being its index), written as text so that certificates for large
 tables cost string work rather than solver-API calls. A current-state variable ``x`` is the
 constant ``x``, its next-state copy ``|x'|``. A fresh solver re-checks whatever is printed

@@ -5,7 +5,7 @@ builds the discrete-time Markov chain the rates define:
 
 * **Outcomes.** At a state, the world draws one of the *possible* outcomes (those the
   semantics allows there) with probability proportional to the row's rates
-  (:meth:`proofs.rates.Rates.weights`): rates of impossible outcomes are dropped and the rest
+  (:meth:`proofs.analysis.rates.Rates.weights`): rates of impossible outcomes are dropped and the rest
   renormalised, as a campaign's fault plan draws them. A decision row without rates picks
   uniformly among its possible outcomes (its guards usually leave exactly one). If every
   possible outcome has rate 0 the row is also resolved uniformly and a warning says so.
@@ -29,7 +29,7 @@ state (``inf`` if some run can cycle forever) and ``longest_time`` its duration 
 ``shortest_goal_run`` is the nominal plan's length.
 
 Budget counters of rows outside the current row's strongly connected component of the row
-graph are kept at 0 (see :mod:`proofs.export.commands`): an exact reduction, which the tests
+graph are kept at 0 (see :mod:`proofs.export.guarded_commands`): an exact reduction, which the tests
 check against the unreduced chain and against Storm on the exported PRISM model.
 """
 
@@ -45,8 +45,8 @@ import numpy as np
 from scipy.sparse import csc_matrix, csr_matrix, identity
 from scipy.sparse.linalg import splu
 
-from proofs.export.commands import row_components
-from proofs.rates import Rates
+from proofs.analysis.rates import Rates
+from proofs.export.guarded_commands import row_components
 from spec.errors import MissionError
 from spec.model import Mission, Outcome, RowKind
 from spec.semantics import Semantics, State

@@ -6,7 +6,7 @@
   form (every field that has a meaning — not comments, spacing or source positions); per
   obligation its status, the certificate's kind and notes, ``standalone`` and ``gaps``, and
   every script's file name, SHA-256 and number of checks;
-* ``certificate-<obligation>.smt2``: a stand-alone problem (:mod:`proofs.certificate_assembly`:
+* ``certificate-<obligation>.smt2``: a stand-alone problem (:mod:`proofs.evidence.certificate_assembly`:
   the mission's independently generated transition relation, the engine's invariant claim,
   checks); ``certificate-<obligation>-<i>.smt2``: the engine's own scripts, for what has no
   stand-alone form (temporal properties, a termination argument over values).
@@ -28,18 +28,18 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from proofs.certificate_assembly import (
+from proofs.evidence.certificate_assembly import (
     CHECK_MARK,
     CHUNK_MARK,
     Assembler,
     claim_is_term,
     read_claims,
 )
-from proofs.certificate_solvers import Job, run_batch, split_chunks
+from proofs.evidence.certificate_solvers import Job, run_batch, split_chunks
+from proofs.evidence.property_certificates import KIND as PROPERTY_KIND
+from proofs.evidence.property_certificates import regenerated, standalone_file
 from proofs.obligations import NO_STUCK, REACHABLE, TERMINATION
-from proofs.property_certificates import KIND as PROPERTY_KIND
-from proofs.property_certificates import regenerated, standalone_file
-from proofs.verdict import CheckReport, Status, Verdict
+from proofs.verdict import CheckReport, Verdict, VerdictStatus
 from spec.expr import render
 from spec.ltl import render_ltl
 from spec.model import Contract, Mission
@@ -98,7 +98,7 @@ def _safe(name: str) -> str:
 def _certified(v: Verdict) -> bool:
     """Verdicts whose certificate is a proof: PROVED ones, and an unreachable GOAL."""
     return v.certificate is not None and (
-        v.status is Status.PROVED or (v.status is Status.REFUTED and v.obligation == REACHABLE))
+        v.status is VerdictStatus.PROVED or (v.status is VerdictStatus.REFUTED and v.obligation == REACHABLE))
 
 
 def _header(mission: Mission, digest: str, obligation: str, kind: str) -> str:
@@ -127,7 +127,7 @@ def certificate_files(report: CheckReport) -> dict[str, str]:
     """File name -> text of every certificate script and of the manifest, for ``--out``.
 
     A state obligation (no-stuck, termination, goal, an invariant, an unreachable GOAL) gets
-    one stand-alone script ``certificate-<obligation>.smt2`` (:mod:`proofs.certificate_assembly`);
+    one stand-alone script ``certificate-<obligation>.smt2`` (:mod:`proofs.evidence.certificate_assembly`);
     what it leaves to the engine (a temporal property; a termination argument over values)
     keeps the engine's own scripts, ``certificate-<obligation>-<i>.smt2``, marked so in the
     manifest."""
@@ -244,7 +244,7 @@ def recheck_dir(out: Path, mission: Mission, *, solvers: Sequence[str] = ("z3", 
     for name, entry in sorted(obligations.items()):
         if not isinstance(entry, dict) or "kind" not in entry:
             continue  # proved without a certificate (well-formed, a witness, nothing to check)
-        if entry.get("status") not in (Status.PROVED.value, Status.REFUTED.value):
+        if entry.get("status") not in (VerdictStatus.PROVED.value, VerdictStatus.REFUTED.value):
             continue
         scripts = entry.get("scripts")
         if not isinstance(scripts, list) or not scripts:
@@ -277,7 +277,7 @@ def recheck_dir(out: Path, mission: Mission, *, solvers: Sequence[str] = ("z3", 
     engine_files = {j.file for j in jobs if not j.shared}
     for solver in solvers:
         if solver == "cvc5":
-            from proofs.crosscheck import cvc5_available
+            from proofs.export.crosscheck import cvc5_available
 
             if not cvc5_available():
                 tallies.append(SolverTally("cvc5", 0,

@@ -22,10 +22,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from proofs.analysis.rates import Rates
 from proofs.export.prism import PROPERTIES_DTMC, PROPERTIES_MDP, to_prism
 from proofs.export.promela import DSTEP_LIMIT, promela_batch
 from proofs.export.tools import ToolFailed, ToolMissing
-from proofs.rates import Rates
 from proofs.verdict import Certificate
 from spec.model import Mission
 

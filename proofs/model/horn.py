@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import z3
 
-from proofs.encoding import Encoding
-from proofs.structure import Edge, EdgeKind, RowGraph
+from proofs.model.encoding import Encoding
+from proofs.model.structure import Edge, EdgeKind, RowGraph
 from spec.model import Mission
 
 __all__ = ["Atom", "BuildTimeout", "Clause", "HornSystem", "spacer"]

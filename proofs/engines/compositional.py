@@ -1,12 +1,12 @@
 """Obligations decided on the value graph, with z3 for what the structure cannot decide.
 
-The value graph (:mod:`proofs.valuesets`) is the counter-free abstraction over (row, values);
+The value graph (:mod:`proofs.model.valuesets`) is the counter-free abstraction over (row, values);
 budgets only matter inside their SCC of the row graph (``docs/checker.md``, the counter
 quotient), and the abstraction forgets them altogether. So:
 
 * **proofs** come from the graph directly: a property that holds at every node holds; the
   node sets become per-row invariants that a fresh solver re-checks
-  (:mod:`proofs.value_certificates`); a suffix SCC with an acyclic value subgraph cannot host
+  (:mod:`proofs.evidence.value_certificates`); a suffix SCC with an acyclic value subgraph cannot host
   an infinite run, and its topological ranks are the ranking function;
 * **refutations** are graph paths replayed on the semantics (budgets included); when none of
   the first few replays (a budget is what blocks them), the exact z3 queries decide: Spacer
@@ -22,16 +22,16 @@ from dataclasses import dataclass
 
 import z3
 
-from proofs.certificates import vacuous_script
-from proofs.counter_certificates import CounterCertificates
-from proofs.refinement import NodeTest, Refined, refine
-from proofs.safety import BadFn, SafetyChecker, SafetyResult
-from proofs.smt_text import conj, disj, neg
-from proofs.structure import Edge, EdgeKind, elementary_cycles
-from proofs.termination import MAX_CYCLES, CycleResult, TerminationChecker
-from proofs.traces import Fact, extend, make_trace
-from proofs.value_certificates import ValueCertificates
-from proofs.valuesets import ValueGraph, missing_successor
+from proofs.engines.refinement import NodeTest, Refined, refine
+from proofs.engines.safety import BadFn, SafetyChecker, SafetyResult
+from proofs.engines.termination import MAX_CYCLES, CycleResult, TerminationChecker
+from proofs.evidence.certificates import vacuous_script
+from proofs.evidence.counter_certificates import CounterCertificates
+from proofs.evidence.traces import Fact, extend, make_trace
+from proofs.evidence.value_certificates import ValueCertificates
+from proofs.model.smt_text import conj, disj, neg
+from proofs.model.structure import Edge, EdgeKind, elementary_cycles
+from proofs.model.valuesets import ValueGraph, missing_successor
 from proofs.verdict import Certificate, Trace
 from spec.expr import Value
 from spec.model import Mission, Outcome, Row
@@ -99,7 +99,7 @@ class ValueChecker:
                 ) -> Trace | None:
         # paths tried one after the other share long prefixes: the states followed along
         # the last one are reused up to where the two part (a state depends only on the
-        # facts up to it; ``proofs.traces.extend``)
+        # facts up to it; ``proofs.evidence.traces.extend``)
         last_ids, last_states, last_outcomes = self._followed[1:] \
             if self._followed[0] is g else ((), [], [])
         same = 0
@@ -134,7 +134,7 @@ class ValueChecker:
                 ) -> tuple[Trace | None, list[list[int]]]:
         """A real trace to one of ``nodes``: a shortest path that takes no exhausted edge
         (those need budgets spent first), then the nodes' breadth-first paths; with the
-        paths tried (for :func:`proofs.refinement.refine`)."""
+        paths tried (for :func:`proofs.engines.refinement.refine`)."""
         g = vg or self.vg
         tried: list[list[int]] = []
 
@@ -165,7 +165,7 @@ class ValueChecker:
         return self.attempt(nodes, stuck)[0]
 
     def refined(self, bad_node: NodeTest, rows: set[int], stuck: bool = False) -> Refined:
-        """Budgets made exact where they block every path tried (:mod:`proofs.refinement`)."""
+        """Budgets made exact where they block every path tried (:mod:`proofs.engines.refinement`)."""
         self.refinements += 1
         return refine(self.mission, self.vg.images, self.safety.graph.scc_of, self.vg,
                       bad_node, rows, lambda g, hits: self.attempt(hits, stuck, g),

@@ -1,4 +1,4 @@
-"""Certificates for proofs found on a budget-refined value graph (:mod:`proofs.refinement`).
+"""Certificates for proofs found on a budget-refined value graph (:mod:`proofs.engines.refinement`).
 
 The invariant of row r is the set of (values, tracked counters) pairs the refined graph
 reaches there, as a union of cubes over the variables and the *tracked* budget counters of
@@ -14,7 +14,7 @@ stronger). Verification conditions, each negated in a QF_LIA script that must be
   edge into another SCC sets that SCC's tracked counters to 0;
 * per obligation, ``Inv_r(v, c) => not bad_r(v)``.
 
-Printed as text with :class:`proofs.smt_text.SmtText` (the encoding every value certificate
+Printed as text with :class:`proofs.model.smt_text.SmtText` (the encoding every value certificate
 uses), so large tables cost string work, not solver-API calls.
 """
 
@@ -22,10 +22,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from proofs.smt_text import SmtText, conj, disj, in_ranges, neg
-from proofs.structure import EdgeKind, RowGraph, contract_signature
-from proofs.value_certificates import chunked, merge_cubes
-from proofs.valuesets import ValueGraph
+from proofs.evidence.value_certificates import chunked, merge_cubes
+from proofs.model.smt_text import SmtText, conj, disj, in_ranges, neg
+from proofs.model.structure import EdgeKind, RowGraph, contract_signature
+from proofs.model.valuesets import ValueGraph
 from proofs.verdict import Certificate
 from spec.expr import Value
 from spec.model import Mission, Outcome, Row

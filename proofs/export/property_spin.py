@@ -3,7 +3,7 @@
 One model and one compile per batch of missions; then ``./pan -a -N <claim>`` per claim (an
 acceptance cycle, or an assertion-style violation, is a run that violates the formula). Used by
 the agreement tests and ``bench/properties.py``; missing tools raise
-:class:`proofs.crosscheck.ToolMissing`.
+:class:`proofs.export.crosscheck.ToolMissing`.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from proofs.crosscheck import ToolMissing, _pan, _run, spin_available
+from proofs.export.crosscheck import ToolMissing, _pan, _run, spin_available
 from proofs.export.promela import promela_batch
 from spec.model import Mission
 

@@ -4,7 +4,7 @@ An engine's proof hands out an *invariant claim*: one SMT-LIB2 term per row over
 and the spent budgets of the row's SCC (:attr:`proofs.verdict.Certificate.invariant`). This
 module trusts nothing else of it. It writes, for one obligation, a complete SMT-LIB2 problem:
 
-1. the mission's transition relation from :mod:`proofs.transition_relation` (written from
+1. the mission's transition relation from :mod:`proofs.model.transition_relation` (written from
    ``spec/semantics.py``, not from the engines' encodings);
 2. the claim as ``(define-fun |inv r| ...)`` per row, and the SCC structure this module
    computes itself: ``S_r`` says each budget of r's SCC is spent between 0 and its retries
@@ -31,10 +31,10 @@ from dataclasses import dataclass
 
 import z3
 
-from proofs.smt_text import conj as _and
-from proofs.smt_text import disj as _or
-from proofs.structure import strongly_connected
-from proofs.transition_relation import Move, TransitionRelation, quote
+from proofs.model.smt_text import conj as _and
+from proofs.model.smt_text import disj as _or
+from proofs.model.structure import strongly_connected
+from proofs.model.transition_relation import Move, TransitionRelation, quote
 from spec.model import Mission, RowKind
 
 __all__ = ["CHECKS_PER_SCRIPT", "CHECK_MARK", "CHUNK_MARK", "Assembler", "Standalone", "claim_is_term",

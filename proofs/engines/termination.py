@@ -1,6 +1,6 @@
 """Termination: no reachable stuck state and no infinite run.
 
-The structure decides most of it (see :mod:`proofs.structure`): only nontrivial SCCs of the
+The structure decides most of it (see :mod:`proofs.model.structure`): only nontrivial SCCs of the
 suffix graph can host an infinite run. For each such component z3 decides whether a run can
 stay in it forever, by a liveness-to-safety reduction: a *trail* predicate
 ``T_r(r0, c, v0, v)`` says "a run saved state (r0, v0) at a row r0 of a feedback vertex set
@@ -25,12 +25,12 @@ from dataclasses import dataclass
 
 import z3
 
-from proofs.certificates import scripts_for
-from proofs.chc import ChcResult, solve, verification_conditions
-from proofs.horn import Atom, Clause, HornSystem
-from proofs.safety import SafetyChecker
-from proofs.structure import Edge, elementary_cycles, feedback_vertices
-from proofs.traces import Fact, bridge, follow, make_trace
+from proofs.engines.chc import ChcResult, solve, verification_conditions
+from proofs.engines.safety import SafetyChecker
+from proofs.evidence.certificates import scripts_for
+from proofs.evidence.traces import Fact, bridge, follow, make_trace
+from proofs.model.horn import Atom, Clause, HornSystem
+from proofs.model.structure import Edge, elementary_cycles, feedback_vertices
 from proofs.verdict import Trace
 
 __all__ = ["CycleResult", "TerminationChecker"]

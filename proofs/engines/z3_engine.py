@@ -1,12 +1,12 @@
 """The z3 engine: structure first, z3 for what it cannot decide; certificates, replayed traces.
 
 When the counter-free value graph of the mission is small enough to build
-(:data:`MAX_VALUE_NODES`), obligations are decided on it (:mod:`proofs.compositional`):
+(:data:`MAX_VALUE_NODES`), obligations are decided on it (:mod:`proofs.engines.compositional`):
 proofs come with per-row invariants and ranking functions that a fresh solver re-checks,
 refutations are graph paths replayed on the semantics, and z3's exact queries (Spacer with
 SCC-local budget counters, liveness-to-safety) decide what budgets make the graph unsure of.
 Otherwise every obligation goes through Spacer symbolically: safety and reachability in
-:mod:`proofs.safety`, termination in :mod:`proofs.termination`.
+:mod:`proofs.engines.safety`, termination in :mod:`proofs.engines.termination`.
 ``timeout`` bounds the whole check: every query gets what is left of it, and once it has run
 out the obligations not yet decided are UNKNOWN.
 """
@@ -19,18 +19,18 @@ from dataclasses import dataclass, replace
 import z3
 
 from proofs import obligations as ob
-from proofs.bmc import follow_rows, row_path
-from proofs.certificates import vacuous_script
-from proofs.compositional import ValueChecker
-from proofs.cores import contract_core, core_label
-from proofs.encoding import Encoding
-from proofs.horn import HornSystem
-from proofs.safety import SafetyChecker, SafetyResult
-from proofs.smt_text import neg
-from proofs.structure import RowGraph
-from proofs.termination import CycleResult, TerminationChecker
-from proofs.valuesets import Images, ValueGraph
-from proofs.verdict import Certificate, Status, Trace, Verdict
+from proofs.engines.bmc import follow_rows, row_path
+from proofs.engines.compositional import ValueChecker
+from proofs.engines.cores import contract_core, core_label
+from proofs.engines.safety import SafetyChecker, SafetyResult
+from proofs.engines.termination import CycleResult, TerminationChecker
+from proofs.evidence.certificates import vacuous_script
+from proofs.model.encoding import Encoding
+from proofs.model.horn import HornSystem
+from proofs.model.smt_text import neg
+from proofs.model.structure import RowGraph
+from proofs.model.valuesets import Images, ValueGraph
+from proofs.verdict import Certificate, Trace, Verdict, VerdictStatus
 from spec.expr import Expr
 from spec.gc_pause import gc_paused
 from spec.model import Mission, Row, RowKind
@@ -94,7 +94,7 @@ def _check_z3(mission: Mission, timeout: float | None) -> Z3Result:
     def safety_verdict(name: str, res: SafetyResult, good: str, bad: str,
                        must_hold: Expr | None = None) -> Verdict:
         if res.holds is True:
-            return ob.verdict(mission, name, ENGINE, Status.PROVED, good, clock.elapsed(),
+            return ob.verdict(mission, name, ENGINE, VerdictStatus.PROVED, good, clock.elapsed(),
                               certificate=res.certificate)
         if res.holds is False and res.trace is not None:
             traces_seen.append(res.trace)
@@ -105,7 +105,7 @@ def _check_z3(mission: Mission, timeout: float | None) -> Z3Result:
             core = contract_core(mission, enc, trace, must_hold, clock.remaining())
             if core:
                 bad += f"; forced by {', '.join(core_label(mission, c) for c in core)}"
-            v = ob.verdict(mission, name, ENGINE, Status.REFUTED, bad, clock.elapsed(),
+            v = ob.verdict(mission, name, ENGINE, VerdictStatus.REFUTED, bad, clock.elapsed(),
                            (trace,))
             return replace(v, core=core)
         return ob.unknown(mission, name, ENGINE, res.reason, clock.elapsed())
@@ -135,11 +135,11 @@ def _check_z3(mission: Mission, timeout: float | None) -> Z3Result:
     if reach.holds is True and reach.trace is not None:
         traces_seen.append(reach.trace)
         verdicts.append(ob.verdict(
-            mission, ob.REACHABLE, ENGINE, Status.PROVED,
+            mission, ob.REACHABLE, ENGINE, VerdictStatus.PROVED,
             f"GOAL is reachable in {len(reach.trace.steps) - 1} steps (nominal plan below)",
             clock.elapsed(), (reach.trace,)))
     elif reach.holds is False:
-        verdicts.append(ob.verdict(mission, ob.REACHABLE, ENGINE, Status.REFUTED,
+        verdicts.append(ob.verdict(mission, ob.REACHABLE, ENGINE, VerdictStatus.REFUTED,
                                    "no run reaches a GOAL row", clock.elapsed(),
                                    certificate=reach.certificate))
     else:
@@ -166,7 +166,7 @@ def _check_z3(mission: Mission, timeout: float | None) -> Z3Result:
         return _out_of_time(mission, verdicts, clock)
     clock.restart()
     if mission.goal is None:
-        verdicts.append(ob.verdict(mission, ob.GOAL, ENGINE, Status.PROVED,
+        verdicts.append(ob.verdict(mission, ob.GOAL, ENGINE, VerdictStatus.PROVED,
                                    "no goal condition to check", 0.0))
     else:
         goal = mission.goal
@@ -251,7 +251,7 @@ def _termination(mission: Mission, graph: RowGraph, safety: SafetyChecker,
             parts.append("a run gets stuck")
         if lassos:
             parts.append(f"{len(lassos)} cycle(s) can repeat forever")
-        return ob.verdict(mission, ob.TERMINATION, ENGINE, Status.REFUTED, "; ".join(parts),
+        return ob.verdict(mission, ob.TERMINATION, ENGINE, VerdictStatus.REFUTED, "; ".join(parts),
                           clock.elapsed(), stuck_traces + lassos)
     if stuck.holds is None:
         return ob.unknown(mission, ob.TERMINATION, ENGINE,
@@ -278,7 +278,7 @@ def _termination(mission: Mission, graph: RowGraph, safety: SafetyChecker,
         scripts.append(vacuous_script("termination"))
     cert = Certificate("termination", tuple(scripts), tuple(notes),
                        ranking=vc.certs.ranking_claims() if vc is not None else ())
-    return ob.verdict(mission, ob.TERMINATION, ENGINE, Status.PROVED,
+    return ob.verdict(mission, ob.TERMINATION, ENGINE, VerdictStatus.PROVED,
                       "every run ends in GOAL or GIVEUP", clock.elapsed(), certificate=cert)
 
 

@@ -1,6 +1,6 @@
 """Budget refinement: what the counter-free value graph leaves open, decided per SCC.
 
-The counter-free value graph (:mod:`proofs.valuesets`) lets every budgeted Fail take both its
+The counter-free value graph (:mod:`proofs.model.valuesets`) lets every budgeted Fail take both its
 ``fail`` and its ``exhausted`` edge. When a bad node (or a GOAL node) is in that graph but none
 of its first paths replays on the semantics, some budget is what blocks them. Instead of one
 exact whole-table Spacer query, this module makes exactly those budgets exact:
@@ -15,7 +15,7 @@ exact whole-table Spacer query, this module makes exactly those budgets exact:
    starts from those;
 3. repeat on the refined graph. No bad node left: PROVED, with the refined node sets as an
    invariant over the exact Horn predicates (values and SCC-local counters); a path that
-   replays: REFUTED with that trace (certificates: :mod:`proofs.counter_certificates`).
+   replays: REFUTED with that trace (certificates: :mod:`proofs.evidence.counter_certificates`).
 
 Every refined graph still over-approximates the real runs (untracked budgets stay abstract)
 and each round tracks at least one more budget, so the loop ends; with every budget tracked the
@@ -28,8 +28,8 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from proofs.structure import EdgeKind
-from proofs.valuesets import Images, ValueGraph
+from proofs.model.structure import EdgeKind
+from proofs.model.valuesets import Images, ValueGraph
 from proofs.verdict import Trace
 from spec.model import Mission
 

@@ -21,7 +21,7 @@ from collections.abc import Mapping, Sequence
 
 import z3
 
-from proofs.structure import contract_signature
+from proofs.model.structure import contract_signature
 from spec.expr import (
     Arith,
     BoolOp,

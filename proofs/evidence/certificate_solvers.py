@@ -1,6 +1,6 @@
 """Running certificate scripts through z3 and cvc5, sharing one prelude per solver process.
 
-A stand-alone certificate (:mod:`proofs.certificate_assembly`) is a prelude (the mission's
+A stand-alone certificate (:mod:`proofs.evidence.certificate_assembly`) is a prelude (the mission's
 transition relation: the same text in every script of a mission) followed by a claim and
 ``(push 1) (assert F) (check-sat) (pop 1)`` blocks. :func:`run_batch` gives each solver the
 prelude once, then every script's remainder inside one more push/pop, so the relation is
@@ -41,7 +41,7 @@ class Job:
 
 def split_chunks(body: str, start: str, check: str) -> tuple[Chunk, ...]:
     """The scopes of ``body``: each begins at a line starting with ``start``; its checks at
-    lines starting with ``check`` (the layout :mod:`proofs.certificate_assembly` writes)."""
+    lines starting with ``check`` (the layout :mod:`proofs.evidence.certificate_assembly` writes)."""
     out = []
     for part in body.split("\n" + start)[1:]:
         pieces = part.split("\n" + check)

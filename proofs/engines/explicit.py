@@ -10,7 +10,7 @@ re-enters an SCC of the row graph it has left, and the budgets of an SCC's rows 
 first enters it, so the spent budgets of rows outside the current row's SCC can no longer
 matter. Each state is stored with them forgotten (set to 0); this is an exact bisimulation
 quotient (``docs/checker.md``). Reported traces are mapped back onto real semantic states by
-:func:`proofs.traces.follow` (the real spent budgets are determined by the path).
+:func:`proofs.evidence.traces.follow` (the real spent budgets are determined by the path).
 """
 
 from __future__ import annotations
@@ -20,9 +20,9 @@ from collections import deque
 from dataclasses import dataclass
 
 from proofs import obligations as ob
-from proofs.structure import Edge, EdgeKind, RowGraph, elementary_cycles, strongly_connected
-from proofs.traces import make_trace
-from proofs.verdict import Status, Trace, Verdict
+from proofs.evidence.traces import make_trace
+from proofs.model.structure import Edge, EdgeKind, RowGraph, elementary_cycles, strongly_connected
+from proofs.verdict import Trace, Verdict, VerdictStatus
 from spec.model import Mission, Outcome, RowKind
 from spec.semantics import EnumerationLimit, Semantics, State
 
@@ -189,15 +189,15 @@ def check_explicit(mission: Mission, *, timeout: float | None = None,
     def decided(name: str, refuted: bool, bad: str, good: str, traces: tuple[Trace, ...] = ()
                 ) -> Verdict:
         if refuted:
-            return ob.verdict(mission, name, ENGINE, Status.REFUTED, bad, elapsed, traces)
+            return ob.verdict(mission, name, ENGINE, VerdictStatus.REFUTED, bad, elapsed, traces)
         if complete:
-            return ob.verdict(mission, name, ENGINE, Status.PROVED, good, elapsed)
+            return ob.verdict(mission, name, ENGINE, VerdictStatus.PROVED, good, elapsed)
         return ob.unknown(mission, name, ENGINE, reason, elapsed)
 
     verdicts = [ob.well_formed(mission, ENGINE)]
     if first_goal is not None:
         plan = g.trace_to(first_goal)
-        verdicts.append(ob.verdict(mission, ob.REACHABLE, ENGINE, Status.PROVED,
+        verdicts.append(ob.verdict(mission, ob.REACHABLE, ENGINE, VerdictStatus.PROVED,
                                    f"GOAL is reachable in {len(plan.steps) - 1} steps "
                                    "(nominal plan below)", elapsed, (plan,)))
     else:
@@ -214,7 +214,7 @@ def check_explicit(mission: Mission, *, timeout: float | None = None,
         _termination_message(stuck_traces, lassos),
         "every run ends in GOAL or GIVEUP", term_traces))
     if mission.goal is None:
-        verdicts.append(ob.verdict(mission, ob.GOAL, ENGINE, Status.PROVED,
+        verdicts.append(ob.verdict(mission, ob.GOAL, ENGINE, VerdictStatus.PROVED,
                                    "no goal condition to check", elapsed))
     else:
         traces = () if bad_goal is None else (g.trace_to(bad_goal),)

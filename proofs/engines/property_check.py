@@ -12,7 +12,7 @@ Each is decided on the product with the automaton of its negation (:mod:`proofs.
 property_product`). A refutation is checked twice before it is reported — its trace must replay
 on the reference semantics and violate the formula by direct evaluation on the lasso — and with
 ``validate`` a proof counts only once its certificate re-checks in a fresh z3 solver
-(:mod:`proofs.property_certificates`).
+(:mod:`proofs.evidence.property_certificates`).
 """
 
 from __future__ import annotations
@@ -20,12 +20,12 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from proofs.ltl_automaton import translate
-from proofs.ltl_lasso import holds_on_trace
-from proofs.property_certificates import certify
-from proofs.property_product import Product, RunGraph
-from proofs.traces import make_trace, replay
-from proofs.verdict import Status, Trace, Verdict
+from proofs.engines.ltl_automaton import translate
+from proofs.engines.ltl_lasso import holds_on_trace
+from proofs.engines.property_product import Product, RunGraph
+from proofs.evidence.property_certificates import certify
+from proofs.evidence.traces import make_trace, replay
+from proofs.verdict import Trace, Verdict, VerdictStatus
 from spec import ltl
 from spec.errors import Location
 from spec.expr import INT, BoolOp, Compare, Const, EnumType, Expr, Value, Var, mentioned, render
@@ -150,7 +150,7 @@ def check_properties(mission: Mission, *, engine: str, timeout: float | None = N
     """One verdict per temporal obligation of ``mission`` (none when it states none).
 
     With the z3 engine (and ``validate``) a PROVED verdict carries a certificate that does
-    not enumerate the product (:mod:`proofs.property_certificates`; on fair runs a fairness
+    not enumerate the product (:mod:`proofs.evidence.property_certificates`; on fair runs a fairness
     ranking), which :func:`proofs.check.check` re-checks in a fresh solver (and only then
     does the message say so: :data:`RECHECKED`).
     """
@@ -188,7 +188,7 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
     t0 = time.perf_counter()
     runs = "fair runs" if ob.fair else "all runs"
     if isinstance(graph, str):
-        return Verdict(ob.name, Status.UNKNOWN, f"{ob.describe}: not decided ({graph})", ob.loc,
+        return Verdict(ob.name, VerdictStatus.UNKNOWN, f"{ob.describe}: not decided ({graph})", ob.loc,
                        engine, time.perf_counter() - t0)
     sem = graph.sem
     try:
@@ -196,7 +196,7 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
         product = Product(graph, aut, max_states=max_states)
         found = product.accepting_cycle(fair=ob.fair)
     except ValueError as exc:
-        return Verdict(ob.name, Status.UNKNOWN, f"{ob.describe}: not decided ({exc})", ob.loc,
+        return Verdict(ob.name, VerdictStatus.UNKNOWN, f"{ob.describe}: not decided ({exc})", ob.loc,
                        engine, time.perf_counter() - t0)
     warnings: tuple[str, ...] = ()
     if ob.name == GIVEUP_OBLIGATION:
@@ -209,32 +209,32 @@ def _decide(mission: Mission, graph: RunGraph | str, ob: Obligation, engine: str
         if problem is None and holds_on_trace(mission, ob.formula, trace):
             problem = "the formula holds on it by direct evaluation"
         if problem is not None:
-            return Verdict(ob.name, Status.UNKNOWN,
+            return Verdict(ob.name, VerdictStatus.UNKNOWN,
                            f"{ob.describe}: the counterexample did not re-check ({problem})",
                            ob.loc, engine, time.perf_counter() - t0, warnings=warnings)
-        return Verdict(ob.name, Status.REFUTED,
+        return Verdict(ob.name, VerdictStatus.REFUTED,
                        f"{ob.describe}: violated on {runs} by {shape}: {trace.render()}",
                        ob.loc, engine, time.perf_counter() - t0, traces=(trace,),
                        warnings=warnings)
     if deadline is not None and time.perf_counter() > deadline:
-        return Verdict(ob.name, Status.UNKNOWN, f"{ob.describe}: past the timeout", ob.loc,
+        return Verdict(ob.name, VerdictStatus.UNKNOWN, f"{ob.describe}: past the timeout", ob.loc,
                        engine, time.perf_counter() - t0, warnings=warnings)
     message = f"{ob.describe}: holds on {runs} ({len(product.pairs)} product states)"
     if engine != "z3":
-        return Verdict(ob.name, Status.PROVED, message, ob.loc, engine,
+        return Verdict(ob.name, VerdictStatus.PROVED, message, ob.loc, engine,
                        time.perf_counter() - t0, warnings=warnings)
     cert, why = None, "not asked for"
     if validate:  # a fair-run obligation's certificate is a fairness ranking
         cert, why = certify(product, ob.formula, deadline, cubes, fair=ob.fair)
         if cert is None and deadline is not None and time.perf_counter() > deadline:
-            return Verdict(ob.name, Status.UNKNOWN, f"{message}; but the timeout ran out while "
+            return Verdict(ob.name, VerdictStatus.UNKNOWN, f"{message}; but the timeout ran out while "
                            "its certificate was being built, so it is not reported as proved",
                            ob.loc, engine, time.perf_counter() - t0, warnings=warnings)
     if cert is None:
         message += f"; proved by the explicit product search, no certificate ({why})"
     else:
         message += "; " + certified(len(cert.smtlib), ob.fair)
-    return Verdict(ob.name, Status.PROVED, message, ob.loc, engine, time.perf_counter() - t0,
+    return Verdict(ob.name, VerdictStatus.PROVED, message, ob.loc, engine, time.perf_counter() - t0,
                    certificate=cert, warnings=warnings)
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import z3
 
-from proofs.horn import Atom, Clause, spacer
+from proofs.model.horn import Atom, Clause, spacer
 
 __all__ = ["ChcResult", "instantiate", "solve", "verification_conditions"]
 
@@ -108,7 +108,7 @@ def solve(ctx: z3.Context, preds: Sequence[z3.FuncDeclRef], clauses: Sequence[Cl
 
 
 def _is_counter(v: z3.ExprRef) -> bool:
-    """A budget counter constant of :class:`proofs.horn.HornSystem` (``spent<row>``)."""
+    """A budget counter constant of :class:`proofs.model.horn.HornSystem` (``spent<row>``)."""
     return bool(z3.is_const(v) and v.decl().name().startswith("spent"))
 
 

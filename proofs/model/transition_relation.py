@@ -1,10 +1,10 @@
 """A mission's transition relation as SMT-LIB2 text, written from :mod:`spec.semantics` alone.
 
-This generator shares no code with the engines' encodings (:mod:`proofs.encoding`, and
-:mod:`proofs.smt_text` but for its two string joins ``conj``/``disj``): it reads the rules of ``spec/semantics.py`` (guards, the frame rule,
+This generator shares no code with the engines' encodings (:mod:`proofs.model.encoding`, and
+:mod:`proofs.model.smt_text` but for its two string joins ``conj``/``disj``): it reads the rules of ``spec/semantics.py`` (guards, the frame rule,
 bounds, a Fail restoring physical variables, budgets that never reset) and prints them as
 definitions a certificate's checks are stated over. A stand-alone certificate
-(:mod:`proofs.certificate_assembly`) is this text plus an invariant claim plus its checks, so a
+(:mod:`proofs.evidence.certificate_assembly`) is this text plus an invariant claim plus its checks, so a
 mistake in an engine's encoding cannot make its own proof re-check.
 
 The state is ``pc`` (the row id), one constant per variable (booleans are ``Bool``; ints and
@@ -33,8 +33,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from proofs.smt_text import conj as _and
-from proofs.smt_text import disj as _or
+from proofs.model.smt_text import conj as _and
+from proofs.model.smt_text import disj as _or
 from spec.expr import (
     Arith,
     BoolOp,
