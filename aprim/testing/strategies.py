@@ -18,7 +18,7 @@ Both write mission *text* and load it with :func:`spec.loader.load_mission_text`
 example is a file a user could have written. :func:`fault_plans` draws fixed schedules,
 per-primitive rates and random-schedule plans for a mission; :func:`outcome_rates` one
 ``{ok, fail, giveup}`` triple. The pytest plug-in's fixtures are in
-:mod:`planner.pytest_plugin` (entry point ``pytest11``: ``aprim``).
+:mod:`aprim.testing.pytest_plugin` (entry point ``pytest11``: ``aprim``), beside this module.
 
 Use them in your own property tests::
 

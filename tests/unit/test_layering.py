@@ -58,9 +58,6 @@ EXCEPTIONS: dict[tuple[str, str], str] = {
     ("sim.vision_bench_views", "primitives.perception"): "labelled views for the vision "
                                                      "benchmark solve the arm with SEARCH's code",
     ("sim.vision_bench_views", "primitives.vision"): "the vision benchmark's view type",
-    ("planner.pytest_plugin", "backends"): "the pytest plug-in's campaign fixture runs the "
-                                           "abstract campaign (issue 18 moves the plug-in "
-                                           "out of planner/)",
 }
 
 
@@ -167,7 +164,7 @@ ONLY_IN: dict[str, tuple[str, ...]] = {
     "cvc5": ("proofs",),
     "stormpy": ("proofs",),
     "hypothesis": ("aprim.testing",),                     # the one strategies module
-    "pytest": ("planner.pytest_plugin",),                 # the plug-in (entry point pytest11)
+    "pytest": ("aprim.testing.pytest_plugin",),                 # the plug-in (entry point pytest11)
 }
 
 

@@ -33,7 +33,7 @@ def test_plugin_fixtures(pytester, monkeypatch) -> None:  # type: ignore[no-unty
     # Load the plugin explicitly, whether or not the package is installed with its entry point.
     monkeypatch.setenv("PYTEST_DISABLE_PLUGIN_AUTOLOAD", "1")
     pytester.makepyfile(USER_TESTS)
-    result = pytester.runpytest_inprocess("-p", "planner.pytest_plugin", "--aprim-seed", "5",
+    result = pytester.runpytest_inprocess("-p", "aprim.testing.pytest_plugin", "--aprim-seed", "5",
                                           "-q")
     result.assert_outcomes(passed=1, failed=2)
     result.stdout.fnmatch_lines(["*campaign refused: not proved: termination*",
