@@ -12,7 +12,7 @@ from pathlib import Path
 
 from spec import yaml_fields as fields
 from spec.errors import Location, SpecError
-from spec.expr import BOOL, EnumType, IntType, Type, Value, mentioned, parse_expr
+from spec.expr import BOOL, EnumType, Expr, IntType, Type, Value, mentioned, parse_expr
 from spec.model import (
     DECISION_PRIMITIVES,
     Contract,
@@ -86,6 +86,11 @@ class _MissionBuilder:
     def __init__(self, file: str, deadline: float | None = None) -> None:
         self.file = file
         self.deadline = deadline
+        # text, old() allowed, the variables' types -> its expression: a large table repeats
+        # a few contract texts thousands of times, and an expression holds no location (a
+        # text that does not parse raises before anything is kept)
+        self.parsed: dict[tuple[str, bool, int], Expr] = {}
+        self.types_seen: dict[int, object] = {}  # keeps each keyed types map alive (ids unique)
 
     # ------------------------------------------------------------ small readers
 
@@ -136,8 +141,12 @@ class _MissionBuilder:
             text = s.value
         else:
             raise self.err(node, field, f"expected an expression, found {_kind(node)}")
-        loc = s.loc if s.plain else s.loc.shifted(1)
-        expr = parse_expr(text, types, loc, field, allow_old=allow_old)
+        key = (text, allow_old, id(types))
+        expr = self.parsed.get(key)
+        if expr is None:
+            loc = s.loc if s.plain else s.loc.shifted(1)
+            expr = self.parsed[key] = parse_expr(text, types, loc, field, allow_old=allow_old)
+            self.types_seen[id(types)] = types
         return Contract(expr, text, s.loc, field)
 
     # ------------------------------------------------------------ the mission

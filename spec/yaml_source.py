@@ -194,6 +194,121 @@ class _Builder:
         return YScalar(value, loc, not node.style)  # libyaml: '', pure Python: None
 
 
+class _Fallback(Exception):
+    """The event builder met a file it does not judge itself (a bad key, too deep): the
+    composing path reads it again and says what is wrong, in its words and order."""
+
+
+class _EventBuilder:
+    """The located tree straight from libyaml's events, without composing ``yaml.Node``s first
+    (the composer, its resolver walk and the node objects were half of reading a large table).
+
+    Same tree as composer + :class:`_Builder`, node for node: the same tag resolution (the
+    loader's own resolver, memoised per text), the same safe construction, aliases refused
+    where they stand, the deadline watched every :data:`_DEADLINE_EVERY` nodes. Anything it
+    would refuse besides an alias goes back to the composing path (:class:`_Fallback`), so a
+    bad file gets exactly the error it always got.
+    """
+
+    def __init__(self, file: str, loader: Any, deadline: float | None) -> None:
+        self.file = file
+        self.loader = loader
+        self.deadline = deadline
+        self.nodes = 0
+        self.anchors: set[str] = set()
+        self.tags: dict[tuple[str, Any], str] = {}
+        self.constructed: dict[tuple[str, str], Scalar] = {}
+
+    def document(self) -> YNode | None:
+        ld = self.loader
+        ld.get_event()  # stream start
+        if ld.check_event(yaml.StreamEndEvent):
+            ld.get_event()
+            return None
+        ld.get_event()  # document start
+        node = self.node(0)
+        ld.get_event()  # document end
+        if not ld.check_event(yaml.StreamEndEvent):
+            event = ld.get_event()
+            raise yaml.composer.ComposerError(
+                "expected a single document in the stream", None,
+                "but found another document", event.start_mark)
+        ld.get_event()
+        return node
+
+    def _watch(self, event: Any) -> None:
+        self.nodes += 1
+        if self.deadline is not None and self.nodes % _DEADLINE_EVERY == 0 \
+                and time.perf_counter() >= self.deadline:
+            raise LoadTimedOut(event.start_mark.line + 1)
+
+    def node(self, depth: int) -> YNode:
+        ld = self.loader
+        event = ld.get_event()
+        mark = event.start_mark
+        if isinstance(event, yaml.AliasEvent):
+            raise _AliasFound(mark.line + 1, mark.column + 1)
+        self._watch(event)
+        if depth > MAX_DEPTH:
+            raise _Fallback()
+        anchor = event.anchor
+        if anchor is not None:
+            if anchor in self.anchors:
+                raise _Fallback()
+            self.anchors.add(anchor)
+        loc = Location(self.file, mark.line + 1, mark.column + 1)
+        if isinstance(event, yaml.ScalarEvent):
+            return self.scalar(event, loc)
+        if isinstance(event, yaml.SequenceStartEvent):
+            items: list[YNode] = []
+            while not ld.check_event(yaml.SequenceEndEvent):
+                items.append(self.node(depth + 1))
+            ld.get_event()
+            return YSeq(tuple(items), loc)
+        if isinstance(event, yaml.MappingStartEvent):
+            pairs: list[tuple[YScalar, YNode]] = []
+            keys: set[Scalar] = set()
+            while not ld.check_event(yaml.MappingEndEvent):
+                if not ld.check_event(yaml.ScalarEvent):
+                    raise _Fallback()  # an alias, or a collection as a key
+                kevent = ld.get_event()
+                self._watch(kevent)
+                if kevent.anchor is not None:
+                    raise _Fallback()
+                kmark = kevent.start_mark
+                key = self.scalar(kevent, Location(self.file, kmark.line + 1, kmark.column + 1))
+                if key.value == "<<" or key.value in keys:
+                    raise _Fallback()
+                keys.add(key.value)
+                pairs.append((key, self.node(depth + 1)))
+            ld.get_event()
+            return YMap(tuple(pairs), loc)
+        raise _Fallback()
+
+    def scalar(self, event: Any, loc: Location) -> YScalar:
+        tag = event.tag
+        value = event.value
+        if tag is None or tag == "!":
+            tkey = (value, event.implicit)
+            tag = self.tags.get(tkey)
+            if tag is None:
+                tag = self.loader.resolve(yaml.ScalarNode, value, event.implicit)
+                self.tags[tkey] = tag
+        ckey = (tag, value)
+        if ckey in self.constructed:
+            result = self.constructed[ckey]
+        else:
+            node = yaml.ScalarNode(tag, value, event.start_mark, event.end_mark, event.style)
+            try:
+                result = self.loader.construct_object(node, deep=False)
+            except yaml.YAMLError as exc:
+                raise SpecError(loc, "", f"bad scalar: {exc}") from None
+            if not isinstance(result, (str, int, float, bool)) and result is not None:
+                result = str(value)  # timestamps, binary: keep the text as written
+            self.constructed[ckey] = result
+        return YScalar(result, loc, not event.style)
+
+
 def parse_yaml(text: str | bytes, file: str, deadline: float | None = None) -> YNode:
     """Parse one YAML document into a located tree, or raise a located :class:`SpecError`;
     past ``deadline`` (a ``time.perf_counter()`` reading) raise :class:`LoadTimedOut`."""
@@ -238,6 +353,12 @@ def _parse_text(text: str, file: str, deadline: float | None, loader_class: Any)
     except yaml.reader.ReaderError as exc:
         line = text[: exc.position].count("\n") + 1
         raise _SyntaxError(Location(file, line, 1), "", f"invalid YAML: {exc.reason}") from None
+    if _CParser is not None and issubclass(loader_class, _CParser):
+        try:
+            return _events_to_tree(text, file, deadline, loader)
+        except _Fallback:  # (the event builder has disposed of its loader)
+            loader = loader_class(text)
+            loader.deadline = deadline
     try:
         try:
             node = loader.get_single_node()
@@ -268,6 +389,33 @@ def _parse_text(text: str, file: str, deadline: float | None, loader_class: Any)
                             f"nesting deeper than {MAX_DEPTH} levels") from None
     finally:
         loader.dispose()
+
+
+def _events_to_tree(text: str, file: str, deadline: float | None, loader: Any) -> YNode:
+    """The fast path of :func:`_parse_text`: the tree built from libyaml's events."""
+    top = Location(file, 1, 1)
+    try:
+        tree = _EventBuilder(file, loader, deadline).document()
+    except yaml.MarkedYAMLError as exc:
+        if "nesting depth" in str(exc.problem):  # libyaml's own cap (1,000 levels)
+            raise SpecError(_too_deep_at(text, file), "",
+                            f"nesting deeper than {MAX_DEPTH} levels") from None
+        mark = exc.problem_mark or exc.context_mark
+        loc = Location(file, mark.line + 1, mark.column + 1) if mark else top
+        raise _SyntaxError(loc, "", f"invalid YAML: {exc.problem or exc.context}") from None
+    except yaml.reader.ReaderError as exc:
+        line = text[: exc.position].count("\n") + 1
+        raise _SyntaxError(Location(file, line, 1), "", f"invalid YAML: {exc.reason}") from None
+    except yaml.YAMLError as exc:
+        raise _SyntaxError(top, "", f"invalid YAML: {exc}") from None
+    except _AliasFound as alias:
+        raise SpecError(Location(file, alias.line, alias.col), "",
+                        "YAML aliases (*name) are not allowed") from None
+    finally:
+        loader.dispose()
+    if tree is None:
+        raise SpecError(top, "", "the file is empty")
+    return tree
 
 
 def _too_deep_at(text: str, file: str) -> Location:

@@ -15,23 +15,28 @@ png, svg  the DOT rendered by Graphviz                                   bytes
 
 from __future__ import annotations
 
-from proofs.analysis.rates import Rates
-from proofs.export.dot import to_dot
-from proofs.export.picture import render_picture
-from proofs.export.prism import to_prism
-from proofs.export.promela import to_promela
-from proofs.export.smtlib import obligation_scripts, to_smtlib_text
-from proofs.verdict import Trace
+from typing import TYPE_CHECKING
+
 from spec.errors import SpecError
 from spec.model import Mission
 
-__all__ = ["FORMATS", "export", "obligation_scripts", "to_dot", "to_prism", "to_promela"]
+if TYPE_CHECKING:
+    from proofs.analysis.rates import Rates
+    from proofs.verdict import Trace
+
+# The exporters are imported where a format is asked for, not with the package: the checker
+# imports ``proofs.export.smtlib`` for ``check --out``, and the PRISM exporter's sparse
+# matrices (SciPy) would otherwise cost every ``aprim check`` most of a second.
+
+__all__ = ["FORMATS", "export"]
 
 FORMATS = ("promela", "prism", "mdp", "smtlib", "dot", "png", "svg")
 
 
 def _mission_rates(mission: Mission) -> Rates | None:
     """Rates when every action row has them (so the PRISM export can be a DTMC)."""
+    from proofs.analysis.rates import Rates
+
     rates = Rates()
     try:
         for row in mission.rows:
@@ -52,15 +57,18 @@ def export(mission: Mission, to: str, counterexample: Trace | None = None) -> by
         ToolFailed: Graphviz failed.
     """
     if to == "promela":
+        from proofs.export.promela import to_promela
         return to_promela(mission)
-    if to == "prism":
-        return to_prism(mission, _mission_rates(mission))
-    if to == "mdp":
-        return to_prism(mission)
+    if to in ("prism", "mdp"):
+        from proofs.export.prism import to_prism
+        return to_prism(mission, _mission_rates(mission) if to == "prism" else None)
     if to == "smtlib":
+        from proofs.export.smtlib import to_smtlib_text
         return to_smtlib_text(mission)
     if to == "dot":
+        from proofs.export.dot import to_dot
         return to_dot(mission, counterexample)
     if to in ("png", "svg"):
+        from proofs.export.picture import render_picture
         return render_picture(mission, to, counterexample)
     raise ValueError(f"unknown export format {to!r} (expected one of {', '.join(FORMATS)})")
