@@ -8,6 +8,8 @@ capped, duplicate keys are errors, and the file size is limited.
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Union
@@ -345,57 +347,12 @@ class _SyntaxError(SpecError):
     """A YAML syntax error (re-worded by the pure-Python parser when libyaml found it)."""
 
 
-def _parse_text(text: str, file: str, deadline: float | None, loader_class: Any) -> YNode:
+@contextmanager
+def _located_errors(text: str, file: str) -> Iterator[None]:
+    """PyYAML's errors (and ours from reading) as located :class:`SpecError`\\ s."""
     top = Location(file, 1, 1)
     try:
-        loader = loader_class(text)
-        loader.deadline = deadline
-    except yaml.reader.ReaderError as exc:
-        line = text[: exc.position].count("\n") + 1
-        raise _SyntaxError(Location(file, line, 1), "", f"invalid YAML: {exc.reason}") from None
-    if _CParser is not None and issubclass(loader_class, _CParser):
-        try:
-            return _events_to_tree(text, file, deadline, loader)
-        except _Fallback:  # (the event builder has disposed of its loader)
-            loader = loader_class(text)
-            loader.deadline = deadline
-    try:
-        try:
-            node = loader.get_single_node()
-        except yaml.MarkedYAMLError as exc:
-            if "nesting depth" in str(exc.problem):  # libyaml's own cap (1,000 levels)
-                raise SpecError(_too_deep_at(text, file), "",
-                                f"nesting deeper than {MAX_DEPTH} levels") from None
-            mark = exc.problem_mark or exc.context_mark
-            loc = Location(file, mark.line + 1, mark.column + 1) if mark else top
-            raise _SyntaxError(loc, "", f"invalid YAML: {exc.problem or exc.context}") from None
-        except yaml.reader.ReaderError as exc:
-            line = text[: exc.position].count("\n") + 1
-            raise _SyntaxError(Location(file, line, 1), "", f"invalid YAML: {exc.reason}") from None
-        except yaml.YAMLError as exc:
-            raise _SyntaxError(top, "", f"invalid YAML: {exc}") from None
-        except _AliasFound as alias:
-            loc = Location(file, alias.line, alias.col)
-            raise SpecError(loc, "", "YAML aliases (*name) are not allowed") from None
-        except RecursionError:
-            raise SpecError(_too_deep_at(text, file), "",
-                            f"nesting deeper than {MAX_DEPTH} levels") from None
-        if node is None:
-            raise SpecError(top, "", "the file is empty")
-        try:
-            return _Builder(file, loader, deadline).build(node, 0)
-        except RecursionError:
-            raise SpecError(_too_deep_at(text, file), "",
-                            f"nesting deeper than {MAX_DEPTH} levels") from None
-    finally:
-        loader.dispose()
-
-
-def _events_to_tree(text: str, file: str, deadline: float | None, loader: Any) -> YNode:
-    """The fast path of :func:`_parse_text`: the tree built from libyaml's events."""
-    top = Location(file, 1, 1)
-    try:
-        tree = _EventBuilder(file, loader, deadline).document()
+        yield
     except yaml.MarkedYAMLError as exc:
         if "nesting depth" in str(exc.problem):  # libyaml's own cap (1,000 levels)
             raise SpecError(_too_deep_at(text, file), "",
@@ -411,11 +368,38 @@ def _events_to_tree(text: str, file: str, deadline: float | None, loader: Any) -
     except _AliasFound as alias:
         raise SpecError(Location(file, alias.line, alias.col), "",
                         "YAML aliases (*name) are not allowed") from None
+    except RecursionError:
+        raise SpecError(_too_deep_at(text, file), "",
+                        f"nesting deeper than {MAX_DEPTH} levels") from None
+
+
+def _parse_text(text: str, file: str, deadline: float | None, loader_class: Any) -> YNode:
+    top = Location(file, 1, 1)
+    with _located_errors(text, file):
+        loader = loader_class(text)
+        loader.deadline = deadline
+    if _CParser is not None and issubclass(loader_class, _CParser):
+        try:
+            with _located_errors(text, file):  # the fast path: the tree from the events
+                tree = _EventBuilder(file, loader, deadline).document()
+            if tree is None:
+                raise SpecError(top, "", "the file is empty")
+            return tree
+        except _Fallback:
+            pass  # composed again below, to say what is wrong as it always did
+        finally:
+            loader.dispose()
+        loader = loader_class(text)
+        loader.deadline = deadline
+    try:
+        with _located_errors(text, file):
+            node = loader.get_single_node()
+        if node is None:
+            raise SpecError(top, "", "the file is empty")
+        with _located_errors(text, file):
+            return _Builder(file, loader, deadline).build(node, 0)
     finally:
         loader.dispose()
-    if tree is None:
-        raise SpecError(top, "", "the file is empty")
-    return tree
 
 
 def _too_deep_at(text: str, file: str) -> Location:
