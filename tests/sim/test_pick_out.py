@@ -83,6 +83,7 @@ def check_campaign(trials: list[Trial], min_rate: float) -> None:
     assert rate >= min_rate, f"pick success {rate:.0%} < {min_rate:.0%}"
 
 
+@pytest.mark.slow  # (test-fast: the forced-Fail and neighbour tests still pick out)
 def test_pick_out_a_handful_of_placements(office: World) -> None:
     check_campaign([run_trial(office, s) for s in range(3)], min_rate=2 / 3)
 
@@ -148,7 +149,7 @@ def _assert_forced_fail_restores(scene: Scene, at: float) -> None:
     assert ground_truth(r)["holding"] is False
 
 
-@pytest.mark.parametrize("at", [2.0, 5.0, 7.0, 11.5])
+@pytest.mark.parametrize("at", [2.0, 5.0, 7.0, pytest.param(11.5, marks=pytest.mark.slow)])
 def test_a_forced_fail_restores_the_base_and_the_joints(office: World, at: float) -> None:
     """Sim campaign seed 8, run 29: PICK_OUT forced to Fail 11.5 s in left the base 5.6 cm
     off its start (the arm pushing the book home while playing back shoves the unheld base),
@@ -158,7 +159,8 @@ def test_a_forced_fail_restores_the_base_and_the_joints(office: World, at: float
     _assert_forced_fail_restores(at_pregrasp(office, 0), at)
 
 
-@pytest.mark.parametrize("at", [9.0, 11.5, 13.0])
+@pytest.mark.parametrize("at", [9.0, pytest.param(11.5, marks=pytest.mark.slow),
+                                pytest.param(13.0, marks=pytest.mark.slow)])
 def test_a_forced_fail_restores_under_the_nominal_fault_plan(office: World, at: float) -> None:
     """The same with the nominal robot (``WorldFaults()``: 1 % wheel slip, encoder noise; the
     scene's seed fixes the streams). Late Fails used to end in Give up: the reversal let the

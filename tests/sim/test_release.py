@@ -30,6 +30,7 @@ def _picked(world: World, seed: int = 3, faults: WorldFaults | None = None
     return pick, scene
 
 
+@pytest.mark.slow  # (a 10 m carry at full speed: the slow tier)
 def test_a_held_book_survives_a_10_m_carry_at_full_speed(office: World) -> None:
     pick, scene = _picked(office)
     r = scene.robot

@@ -148,6 +148,7 @@ def _approach_from(robot: MujocoRobot, stop: Shelf, off: tuple[float, float, flo
             math.degrees(math.acos(min(1.0, float(-hand_x @ n)))))
 
 
+@pytest.mark.slow  # (test-fast keeps the 5 mm servo test; this one adds the calibration error)
 def test_approach_with_the_camera_model_wrong(office: World) -> None:
     """The full default gap, the hand camera's model off by a drawn calibration error (±2 %
     focal, ±3 px, ±3 mm and ±1° of mount): APPROACH still ends at the pre-grasp point within

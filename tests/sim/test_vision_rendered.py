@@ -21,6 +21,9 @@ from primitives.vision.detection import HAND_CAMERA_CONFIG, Matcher
 from primitives.vision.template_match import Image
 from sim.vision_bench_views import generate_views
 
+# one worker builds the rendered views once for every test of this file (they share them)
+pytestmark = pytest.mark.xdist_group("vision_views")
+
 SUITES = {200: 6, 60: 206, 40: 106}  # views -> seed
 
 
