@@ -179,7 +179,8 @@ def _move_no_clobber(entry: Path, target: Path) -> None:
 
     A hard link is made where nothing is (the kernel refuses an existing name: no window
     between the check and the move), then the staged name is dropped. On a filesystem
-    without hard links, the narrow check-then-rename is the fallback.
+    without hard links, an empty file is created there exclusively (refused just the same if
+    the name is taken) and aprim's file renamed onto that placeholder, which is its own.
     """
     try:
         os.link(entry, target, follow_symlinks=False)
@@ -189,18 +190,25 @@ def _move_no_clobber(entry: Path, target: Path) -> None:
         if exc.errno not in (errno.EPERM, errno.EOPNOTSUPP, errno.EXDEV, errno.EMLINK,
                              errno.ENOSYS):
             raise
-        if target.exists() or target.is_symlink():
+        try:
+            os.close(os.open(target, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        except FileExistsError:
             raise _AppearedMeanwhile(target) from None
-        os.rename(entry, target)
+        os.replace(entry, target)
         return
     entry.unlink()
 
 
-def _merge_into(src: Path, dst: Path, done: list[tuple[Path, Path | None]]) -> None:
+#: a step of :func:`_merge_into`: where, and for a moved file where from and its identity
+#: (device, inode); a made directory has no source
+_Step = tuple[Path, Path | None, tuple[int, int] | None]
+
+
+def _merge_into(src: Path, dst: Path, done: list[_Step]) -> None:
     """Move every entry of ``src`` into ``dst``, never replacing anything there.
 
-    ``done`` records each step (a moved file as ``(where, from)``, a made directory as
-    ``(where, None)``) so that :func:`_undo` can take them back if a name is found taken.
+    ``done`` records each step so that :func:`_undo` can take them back if a name is found
+    taken.
     """
     for entry in sorted(src.iterdir()):
         target = dst / entry.name
@@ -210,7 +218,7 @@ def _merge_into(src: Path, dst: Path, done: list[tuple[Path, Path | None]]) -> N
                     raise SpecError(_ARGS, "--out", f"{target} is in the way (not a directory)")
                 try:
                     target.mkdir()
-                    done.append((target, None))
+                    done.append((target, None, None))
                 except FileExistsError:
                     if not target.is_dir() or target.is_symlink():
                         raise _AppearedMeanwhile(target) from None
@@ -218,26 +226,32 @@ def _merge_into(src: Path, dst: Path, done: list[tuple[Path, Path | None]]) -> N
             continue
         if target.is_dir() and not target.is_symlink():
             raise SpecError(_ARGS, "--out", f"{target} is a directory, aprim writes a file there")
+        st = entry.lstat()
         _move_no_clobber(entry, target)
-        done.append((target, entry))
+        done.append((target, entry, (st.st_dev, st.st_ino)))
 
 
-def _undo(done: list[tuple[Path, Path | None]]) -> None:
-    """Take back the moves of :func:`_merge_into`, latest first (best effort)."""
-    for where, source in reversed(done):
+def _undo(done: list[_Step]) -> None:
+    """Take back the moves of :func:`_merge_into`, latest first (best effort): a file only
+    while it is still the one aprim moved there (same device and inode), a directory only
+    while it is empty (``rmdir``), so nothing a user put there meanwhile is taken."""
+    for where, source, identity in reversed(done):
         try:
             if source is None:
                 where.rmdir()
-            else:
-                source.parent.mkdir(parents=True, exist_ok=True)
-                os.rename(where, source)
+                continue
+            st = where.lstat()
+            if (st.st_dev, st.st_ino) != identity:
+                continue
+            source.parent.mkdir(parents=True, exist_ok=True)
+            os.rename(where, source)
         except OSError:
             pass
 
 
 def _merge_all(tmp: Path, target: OutputTarget) -> None:
     """Move the staged files into the existing directory; all of them or none."""
-    done: list[tuple[Path, Path | None]] = []
+    done: list[_Step] = []
     try:
         _merge_into(tmp, target.path, done)
     except BaseException as exc:
@@ -275,7 +289,9 @@ def _publish(tmp: Path, target: OutputTarget) -> None:
                 os.rename(tmp, path)
                 return
             except OSError as exc:
-                if exc.errno not in (errno.EEXIST, errno.ENOTEMPTY, errno.EISDIR):
+                # taken meanwhile (a directory with files, or a file): look again, refuse it
+                if exc.errno not in (errno.EEXIST, errno.ENOTEMPTY, errno.EISDIR,
+                                     errno.ENOTDIR):
                     raise
                 continue
         if mode is OutputMode.EMPTY:

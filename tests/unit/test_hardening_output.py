@@ -253,3 +253,35 @@ def test_control_a_file_of_another_name_appearing_meanwhile_is_kept_beside_ours(
     assert _check("--out", "mine", "--force") == 0
     assert (mine / "other.txt").read_text() == "written meanwhile\n"
     assert (mine / "report.json").exists() and (mine / "notes.txt").exists()
+
+
+def _no_hard_links(monkeypatch: pytest.MonkeyPatch) -> None:
+    import errno
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise OSError(errno.EPERM, "hard links not supported here")
+    monkeypatch.setattr(os, "link", refuse)
+
+
+def test_without_hard_links_a_file_that_appears_is_still_never_replaced(
+        in_tmp: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+        ) -> None:
+    _no_hard_links(monkeypatch)
+    mine = in_tmp / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("my notes\n")
+    _file_appears_after(monkeypatch, "report.json", mine, "_first_clash")
+    assert _check("--out", "mine", "--force") == 2
+    assert "report.json appeared while" in capsys.readouterr().err
+    assert (mine / "report.json").read_text() == "written meanwhile\n"
+    assert sorted(p.name for p in mine.iterdir()) == ["notes.txt", "report.json"]
+
+
+def test_control_without_hard_links_force_still_adds_aprims_files(
+        in_tmp: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    _no_hard_links(monkeypatch)
+    mine = in_tmp / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("my notes\n")
+    assert _check("--out", "mine", "--force") == 0
+    assert (mine / "report.json").exists() and (mine / "notes.txt").read_text() == "my notes\n"
