@@ -11,8 +11,9 @@ from hypothesis import strategies as st
 from backends.abstract_backend import BackendFactory
 from campaigns.fault_plans import Schedule
 from planner.executor import Executor, RunResult
+from proofs.evidence.property_certificates import Claim, Triple, read_claims
 from proofs.evidence.traces import state_of
-from proofs.verdict import Trace
+from proofs.verdict import Certificate, Trace
 from spec.errors import Location
 from spec.expr import EnumType, IntType
 from spec.loader import load_mission, load_mission_text
@@ -132,3 +133,15 @@ def formulas(draw: st.DrawFn, mission: Mission, depth: int = 3, with_next: bool 
         return f"({build(d - 1)}) {draw(st.sampled_from(binary))} ({build(d - 1)})"
 
     return build(depth)
+
+
+def certificate_claims(cert: Certificate) -> tuple[dict[Triple, Claim], int]:
+    """The claims a property certificate's scripts state, read back, and its rank bound."""
+    claims: dict[Triple, Claim] = {}
+    rmax = 0
+    for text in cert.smtlib:
+        got = read_claims(text)
+        assert got is not None
+        claims.update(got[0])
+        rmax = got[1]
+    return claims, rmax

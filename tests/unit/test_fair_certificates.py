@@ -28,7 +28,6 @@ from proofs.evidence.property_certificates import (
     Claim,
     PropertyCertificates,
     Triple,
-    read_claims,
 )
 from proofs.evidence.traces import replay
 from proofs.export.crosscheck import cvc5_available, cvc5_recheck
@@ -36,7 +35,14 @@ from proofs.verdict import Certificate, CheckReport, Verdict, VerdictStatus
 from spec.errors import MissionError
 from spec.loader import load_mission_text
 from spec.model import Mission
-from tests.unit.property_helpers import BOOK, FAIR_ROW, formulas, table1_with, with_property
+from tests.unit.property_helpers import (
+    BOOK,
+    FAIR_ROW,
+    certificate_claims,
+    formulas,
+    table1_with,
+    with_property,
+)
 
 #: FAIR_ROW's loop 1 -fail-> 3 -> 1: with POST = x row 1's Success is possible on every
 #: return (the loop is unfair); with POST = not x row 3's ok makes it impossible (fair).
@@ -48,17 +54,6 @@ ENDS = "eventually (primitive == GOAL or primitive == GIVEUP)"
 def _mission(text: str, fair: bool = True) -> Mission:
     m = load_mission_text(text, "fair_row.yaml")
     return m if fair else with_property(m, ENDS, name="g", fair=False)
-
-
-def _claims(cert: Certificate) -> tuple[dict[Triple, Claim], int]:
-    claims: dict[Triple, Claim] = {}
-    rmax = 0
-    for text in cert.smtlib:
-        got = read_claims(text)
-        assert got is not None
-        claims.update(got[0])
-        rmax = got[1]
-    return claims, rmax
 
 
 def _scripts(mission: Mission, claims: dict[Triple, Claim], rmax: int,
@@ -83,7 +78,7 @@ def test_a_fair_only_property_is_proved_with_a_fairness_ranking(
     assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
     assert "a fairness ranking" in v.message and RECHECKED not in v.message
     assert recheck(v.certificate)
-    claims, _ = _claims(v.certificate)
+    claims, _ = certificate_claims(v.certificate)
     assert any(c.fair == "1" for c in claims.values())  # row 1 is a level's helpful row
     if cvc5_available():
         answers = cvc5_recheck(v.certificate)
@@ -105,7 +100,7 @@ def test_a_fair_cycle_is_refuted_and_the_good_claims_do_not_prove_it(
     assert r.status is VerdictStatus.REFUTED and "fair runs" in r.message, r.message
     (trace,) = r.traces
     assert trace.loop_start is not None and replay(bad, trace) is None
-    claims, rmax = _claims(v.certificate)
+    claims, rmax = certificate_claims(v.certificate)
     assert recheck(_scripts(_mission(GOOD), claims, rmax))
     assert not recheck(_scripts(bad, claims, rmax))
 
@@ -116,7 +111,7 @@ def test_edited_fairness_claims_are_rejected(good: tuple[Mission, Verdict]) -> N
     all-runs obligation's checks are rejected: they name no pfair there)."""
     m, v = good
     assert v.certificate is not None
-    claims, rmax = _claims(v.certificate)
+    claims, rmax = certificate_claims(v.certificate)
     helped = [t for t, c in claims.items() if c.fair != "(- 1)"]
     assert helped
     edits = {
@@ -200,7 +195,7 @@ def test_a_nested_fairness_ranking_for_the_book_mission_without_budgets() -> Non
     (v,) = [x for x in check_properties(m, engine="z3") if x.obligation == "property:ends"]
     assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
     assert recheck(v.certificate)
-    claims, rmax = _claims(v.certificate)
+    claims, rmax = certificate_claims(v.certificate)
     assert any(h != "(- 1)" for c in claims.values() for _, h in c.inner)
     no_inner_help = {t: Claim(c.inv, c.rank, c.acc, c.fair,
                               tuple((r, "(- 1)") for r, _ in c.inner))
@@ -279,7 +274,7 @@ def test_fair_only_claims_never_prove_a_refuted_mutant() -> None:
             return
         assert z.certificate is not None, z.message
         tally["fair-only"] += 1
-        claims, rmax = _claims(z.certificate)
+        claims, rmax = certificate_claims(z.certificate)
         lines = src.splitlines()
         for k, line in enumerate(lines):
             for key in ("ok", "fail"):

@@ -29,7 +29,13 @@ from proofs.export.crosscheck import cvc5_available
 from proofs.verdict import Certificate, CheckReport, Verdict, VerdictStatus
 from spec.loader import load_mission_text
 from spec.model import Mission
-from tests.unit.property_helpers import BOOK, RESPONSE, book_text_with, table1_with
+from tests.unit.property_helpers import (
+    BOOK,
+    RESPONSE,
+    book_text_with,
+    certificate_claims,
+    table1_with,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 EVERY_RUN_ENDS = "existence(primitive == GOAL or primitive == GIVEUP)"
@@ -42,17 +48,6 @@ def _one(mission: Mission) -> Verdict:
     (v,) = [v for v in check_properties(mission, engine="z3")
             if v.obligation.startswith("property:")]
     return v
-
-
-def _claims(cert: Certificate) -> tuple[dict[Triple, Claim], int]:
-    claims: dict[Triple, Claim] = {}
-    rmax = 0
-    for text in cert.smtlib:
-        got = read_claims(text)
-        assert got is not None
-        claims.update(got[0])
-        rmax = got[1]
-    return claims, rmax
 
 
 def _scripts(mission: Mission, claims: dict[Triple, Claim], rmax: int) -> Certificate:
@@ -73,17 +68,17 @@ def test_a_large_product_is_certified_without_enumerating_it(
     assert "re-checked" not in v.message  # check_properties builds it; proofs.check re-checks
     assert v.certificate is not None and v.certificate.kind == KIND
     assert recheck(v.certificate)
-    claims, _ = _claims(v.certificate)
+    claims, _ = certificate_claims(v.certificate)
     states = int(v.message.split(" product states")[0].rsplit("(", 1)[1])
     assert states > 1_000 and len(claims) < states / 20  # claims per triple, not per state
     # the regenerated scripts are the certificate's own (the claims are all it carries)
-    assert _scripts(m, *_claims(v.certificate)).smtlib == v.certificate.smtlib
+    assert _scripts(m, *certificate_claims(v.certificate)).smtlib == v.certificate.smtlib
 
 
 def test_an_edited_invariant_is_rejected(response: tuple[Mission, Verdict]) -> None:
     m, v = response
     assert v.certificate is not None
-    claims, rmax = _claims(v.certificate)
+    claims, rmax = certificate_claims(v.certificate)
     assert recheck(_scripts(m, claims, rmax))  # control: unedited
     start = next(t for t in claims if t[0] == 0)
     biggest = max((t for t in claims if t[0] != 0), key=lambda t: len(claims[t].inv))
@@ -102,11 +97,11 @@ def test_an_edited_ranking_is_rejected_for_liveness_only() -> None:
     for m, needs_rank in ((live, True), (safe, False)):
         v = _one(m)
         assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
-        claims, rmax = _claims(v.certificate)
+        claims, rmax = certificate_claims(v.certificate)
         flat = {t: Claim(c.inv, "0", c.acc) for t, c in claims.items()}
         assert recheck(_scripts(m, claims, rmax))
         assert recheck(_scripts(m, flat, rmax)) is not needs_rank
-    claims, _ = _claims(_one(live).certificate)  # type: ignore[arg-type]
+    claims, _ = certificate_claims(_one(live).certificate)  # type: ignore[arg-type]
     assert any(not c.rank.isdigit() for c in claims.values())  # ranked by a value
 
 
@@ -117,7 +112,7 @@ def test_another_propertys_claims_do_not_prove_a_false_one(
     fails at the desk with the book in the hand): no claims can prove it, these do not."""
     _, v = response
     assert v.certificate is not None
-    claims, rmax = _claims(v.certificate)
+    claims, rmax = certificate_claims(v.certificate)
     other = book_text_with([], {"p": "absence(holding and at == goal and outcome == fail)"})
     assert _one(other).status is VerdictStatus.REFUTED
     (ob,) = [o for o in obligations(other) if o.name == "property:p"]
@@ -133,7 +128,7 @@ def test_the_real_claims_do_not_prove_a_mutant(response: tuple[Mission, Verdict]
     assert v.certificate is not None
     mutant = book_text_with(NO_BUDGET, {"p": RESPONSE})
     assert _one(mutant).status is VerdictStatus.REFUTED
-    claims, rmax = _claims(v.certificate)
+    claims, rmax = certificate_claims(v.certificate)
     assert not recheck(_scripts(mutant, claims, rmax))
 
 
@@ -152,7 +147,7 @@ def test_a_certificate_that_does_not_recheck_is_not_reported_proved(
                 cubes: object = None, fair: bool = False) -> tuple[Certificate | None, str]:
         cert, why = real(product, formula, deadline)  # type: ignore[arg-type]
         assert cert is not None, why
-        claims, rmax = _claims(cert)
+        claims, rmax = certificate_claims(cert)
         start = next(t for t in claims if t[0] == 0)
         claims[start] = Claim("false", claims[start].rank, claims[start].acc)
         return _scripts(m, claims, rmax), ""
@@ -186,7 +181,7 @@ def test_a_property_reading_spent_is_certified_over_every_budget() -> None:
     v = _one(m)
     assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
     assert recheck(v.certificate)
-    claims, rmax = _claims(v.certificate)
+    claims, rmax = certificate_claims(v.certificate)
     assert any("spent@1" in c.inv for c in claims.values())
     mutant = load_mission_text(TINY.replace("RETRIES", "3"), "tiny3.yaml")
     assert _one(mutant).status is VerdictStatus.REFUTED
@@ -215,7 +210,7 @@ def test_a_cycle_no_single_variable_ranks_is_ranked_state_by_state() -> None:
     m = load_mission_text(LEX, "lex.yaml")
     v = _one(m)
     assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
-    claims, rmax = _claims(v.certificate)
+    claims, rmax = certificate_claims(v.certificate)
     assert any(c.rank.startswith("(ite ") for c in claims.values())
     assert recheck(v.certificate)
     flat = {t: Claim(c.inv, "0", c.acc) for t, c in claims.items()}
@@ -233,7 +228,7 @@ def test_a_fair_verdict_that_holds_on_all_runs_needs_no_helpful_row() -> None:
     v = _one(m)
     assert v.status is VerdictStatus.PROVED and v.certificate is not None, v.message
     assert "a fairness ranking" in v.message and recheck(v.certificate)
-    claims, _ = _claims(v.certificate)
+    claims, _ = certificate_claims(v.certificate)
     assert claims and all(c.fair == "(- 1)" for c in claims.values())
 
 
