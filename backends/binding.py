@@ -115,27 +115,24 @@ def _err(node: YNode | Location, path: str, message: str) -> SpecError:
     return SpecError(node if isinstance(node, Location) else node.loc, path, message)
 
 
-_map = as_map  # (spec.yaml_fields: the one reader of every file's fields)
-
-
 def _text(node: YNode, path: str) -> str:
     return scalar_str(node, path, what="a name")
 
 
 def _predicate(node: YNode, path: str) -> PredicateRef:
-    m = _map(node, path)
+    m = as_map(node, path)
     if len(m.items) != 1:
         raise _err(m, path, "expected one predicate: {name: {arguments}}")
     key, args = m.items[0]
     name = _text(key, path)
     if isinstance(args, YScalar) and args.value is None:
         return PredicateRef(name, None, key.loc, f"{path}.{name}")
-    return PredicateRef(name, _map(args, f"{path}.{name}"), key.loc, f"{path}.{name}")
+    return PredicateRef(name, as_map(args, f"{path}.{name}"), key.loc, f"{path}.{name}")
 
 
 def load_binding(path: str | Path) -> Binding:
     """Read a binding file; raises :class:`SpecError` (located) on any problem with it."""
-    root = _map(read_yaml_file(path), "")
+    root = as_map(read_yaml_file(path), "")
     for k, _ in root.items:
         if k.value not in _FIELDS:
             raise _err(k, str(k.value), f"unknown field (expected one of: {', '.join(_FIELDS)})")
@@ -148,7 +145,7 @@ def load_binding(path: str | Path) -> Binding:
     impls: list[ImplRef] = []
     prims = root.get("primitives")
     if prims is not None:
-        for k, v in _map(prims, "primitives").items:
+        for k, v in as_map(prims, "primitives").items:
             prim = _text(k, "primitives")
             p = f"primitives.{prim}"
             if isinstance(v, YMap):
@@ -161,13 +158,13 @@ def load_binding(path: str | Path) -> Binding:
     variables: list[tuple[str, PredicateRef]] = []
     vs = root.get("variables")
     if vs is not None:
-        for k, v in _map(vs, "variables").items:
+        for k, v in as_map(vs, "variables").items:
             name = _text(k, "variables")
             variables.append((name, _predicate(v, f"variables.{name}")))
     knowledge: list[tuple[str, tuple[str, ...]]] = []
     kn = root.get("knowledge")
     if kn is not None:
-        for k, v in _map(kn, "knowledge").items:
+        for k, v in as_map(kn, "knowledge").items:
             prim = _text(k, "knowledge")
             if not isinstance(v, YSeq):
                 raise _err(v, f"knowledge.{prim}", "expected a list of knowledge variables")
@@ -181,7 +178,7 @@ def load_binding(path: str | Path) -> Binding:
     horizon = None
     camp = root.get("campaign")
     if camp is not None:
-        cm = _map(camp, "campaign")
+        cm = as_map(camp, "campaign")
         for k, v in cm.items:
             if k.value != "horizon":
                 raise _err(k, f"campaign.{k.value}", "unknown field (expected: horizon)")
@@ -191,9 +188,9 @@ def load_binding(path: str | Path) -> Binding:
     objects: list[tuple[str, str, str | None, Location]] = []
     ob = root.get("objects")
     if ob is not None:
-        for k, v in _map(ob, "objects").items:
+        for k, v in as_map(ob, "objects").items:
             param = _text(k, "objects")
-            vm = _map(v, f"objects.{param}")
+            vm = as_map(v, f"objects.{param}")
             for kk, _ in vm.items:
                 if kk.value not in ("book", "shelf"):
                     raise _err(kk, f"objects.{param}.{kk.value}", "unknown field (expected: "

@@ -43,10 +43,6 @@ def _err(node: YNode, field: str, message: str) -> SpecError:
     return SpecError(node.loc, field, message)
 
 
-_number = scalar_float  # (spec.yaml_fields: the one reader of every file's fields)
-_mapping = as_map
-
-
 def _row_id(key: YScalar, field: str) -> int:
     if isinstance(key.value, bool) or not isinstance(key.value, int) or key.value < 0:
         raise SpecError(key.loc, f"{field}.{key.value}", "expected a row id (an integer >= 0)")
@@ -57,7 +53,7 @@ MAX_DURATION_S = 1e9  # ~32 years: larger ones only overflow expected times into
 
 
 def _duration(node: YNode, field: str) -> float:
-    d = _number(node, field)
+    d = scalar_float(node, field)
     if d < 0:
         raise _err(node, field, "a duration cannot be negative")
     if d > MAX_DURATION_S:
@@ -66,7 +62,7 @@ def _duration(node: YNode, field: str) -> float:
 
 
 def _rates(root: YNode) -> Rates:
-    top = _mapping(root, "")
+    top = as_map(root, "")
     for k, _ in top.items:
         if k.value not in _TOP:
             raise SpecError(k.loc, str(k.value),
@@ -82,19 +78,19 @@ def _rates(root: YNode) -> Rates:
     durs: list[tuple[str, float]] = []
     row_durs: list[tuple[int, float]] = []
     if (p := top.get("primitives")) is not None:
-        for k, v in _mapping(p, "primitives").items:
+        for k, v in as_map(p, "primitives").items:
             prims.append((str(k.value), read_outcome_rates(v, f"primitives.{k.value}")))
             locs.append((f"primitives.{k.value}", k.loc))
     if (r := top.get("rows")) is not None:
-        for k, v in _mapping(r, "rows").items:
+        for k, v in as_map(r, "rows").items:
             rows.append((_row_id(k, "rows"), read_outcome_rates(v, f"rows.{k.value}")))
             locs.append((f"rows.{k.value}", k.loc))
     if (du := top.get("durations")) is not None:
-        for k, v in _mapping(du, "durations").items:
+        for k, v in as_map(du, "durations").items:
             durs.append((str(k.value), _duration(v, f"durations.{k.value}")))
             locs.append((f"durations.{k.value}", k.loc))
     if (rd := top.get("row_durations")) is not None:
-        for k, v in _mapping(rd, "row_durations").items:
+        for k, v in as_map(rd, "row_durations").items:
             row_durs.append((_row_id(k, "row_durations"),
                              _duration(v, f"row_durations.{k.value}")))
             locs.append((f"row_durations.{k.value}", k.loc))
