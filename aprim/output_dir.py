@@ -22,6 +22,7 @@ Example::
 
 from __future__ import annotations
 
+import ctypes
 import errno
 import json
 import os
@@ -29,11 +30,12 @@ import secrets
 import shutil
 import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
+from typing import cast
 
 from spec.atomic_file import atomic_path, current_umask
 from spec.errors import Location, SpecError
@@ -174,6 +176,39 @@ class _AppearedMeanwhile(Exception):
         self.path = path
 
 
+def _libc_renameat2() -> Callable[[int, bytes, int, bytes, int], int] | None:
+    try:
+        f = ctypes.CDLL(None, use_errno=True).renameat2
+    except (OSError, AttributeError):  # not Linux/glibc: no such call
+        return None
+    f.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    f.restype = ctypes.c_int
+    return cast(Callable[[int, bytes, int, bytes, int], int], f)
+
+
+_RENAMEAT2 = _libc_renameat2()
+_AT_FDCWD, _RENAME_NOREPLACE = -100, 1
+
+
+def _rename_no_replace(src: Path, dst: Path) -> None:
+    """Rename the directory ``src`` to ``dst`` only if nothing is at ``dst``, in one step.
+
+    ``os.rename`` of a directory silently replaces an *empty* directory at ``dst`` (one a
+    user may have made in the same instant). ``renameat2(RENAME_NOREPLACE)`` refuses any
+    existing name (:class:`FileExistsError`). Where the call or the filesystem lacks it
+    (not Linux, an old kernel, some network filesystems), ``os.rename`` is the fallback: it
+    still never replaces a file or a directory that holds anything.
+    """
+    if _RENAMEAT2 is not None:
+        if _RENAMEAT2(_AT_FDCWD, os.fsencode(src), _AT_FDCWD, os.fsencode(dst),
+                      _RENAME_NOREPLACE) == 0:
+            return
+        err = ctypes.get_errno()
+        if err not in (errno.ENOSYS, errno.EINVAL, errno.EOPNOTSUPP):
+            raise OSError(err, os.strerror(err), str(dst))
+    os.rename(src, dst)
+
+
 def _move_no_clobber(entry: Path, target: Path) -> None:
     """Move the file ``entry`` to ``target`` only if nothing is there, in one step.
 
@@ -286,7 +321,7 @@ def _publish(tmp: Path, target: OutputTarget) -> None:
         if mode is OutputMode.NEW:
             _write_manifest(tmp)
             try:
-                os.rename(tmp, path)
+                _rename_no_replace(tmp, path)
                 return
             except OSError as exc:
                 # taken meanwhile (a directory with files, or a file): look again, refuse it
@@ -321,12 +356,13 @@ def _publish(tmp: Path, target: OutputTarget) -> None:
         except FileNotFoundError:
             continue
         try:
-            os.rename(tmp, path)
+            _rename_no_replace(tmp, path)
         except OSError:
             try:
-                os.rename(backup, path)
-            except OSError:
-                pass
+                _rename_no_replace(backup, path)
+            except OSError:  # a directory of the user's took the name meanwhile: keep both
+                print(f"aprim: its previous output {target.given} is kept as {backup}",
+                      file=sys.stderr)
             continue
         if is_aprim_output(backup):  # still only ours: a file added meanwhile is kept
             shutil.rmtree(backup, ignore_errors=True)

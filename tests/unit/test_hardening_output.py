@@ -285,3 +285,45 @@ def test_control_without_hard_links_force_still_adds_aprims_files(
     (mine / "notes.txt").write_text("my notes\n")
     assert _check("--out", "mine", "--force") == 0
     assert (mine / "report.json").exists() and (mine / "notes.txt").read_text() == "my notes\n"
+
+
+def _empty_directory_appears_after_the_look(monkeypatch: pytest.MonkeyPatch, where: Path
+                                            ) -> list[int]:
+    """A user makes an empty directory at ``where`` after aprim saw nothing there, just
+    before it renames its staged directory into place;
+    returns a list that then holds that directory's inode."""
+    import aprim.output_dir as output_dir
+    real = output_dir._write_manifest  # the last step before the staged directory's rename
+    made: list[int] = []
+
+    def then_it_appears(tmp: Path) -> None:
+        real(tmp)
+        if not made:
+            where.mkdir()
+            made.append(where.stat().st_ino)
+    monkeypatch.setattr(output_dir, "_write_manifest", then_it_appears)
+    return made
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="renameat2 is Linux's")
+def test_an_empty_directory_made_while_publishing_is_filled_not_replaced(
+        in_tmp: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import aprim.output_dir as output_dir
+    assert output_dir._RENAMEAT2 is not None  # glibc has it: the no-replace path runs
+    made = _empty_directory_appears_after_the_look(monkeypatch, in_tmp / "new")
+    assert _check("--out", "new") == 0
+    # the user's directory itself (same inode), now holding aprim's files
+    assert made and (in_tmp / "new").stat().st_ino == made[0]
+    assert (in_tmp / "new" / "report.json").exists()
+
+
+def test_control_a_plain_rename_replaces_the_empty_directory(
+        in_tmp: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Without renameat2 (the fallback, os.rename) the user's empty directory is replaced by
+    aprim's: the window the test above closes is real."""
+    import aprim.output_dir as output_dir
+    monkeypatch.setattr(output_dir, "_RENAMEAT2", None)
+    made = _empty_directory_appears_after_the_look(monkeypatch, in_tmp / "new")
+    assert _check("--out", "new") == 0
+    assert (in_tmp / "new" / "report.json").exists()
+    assert made and (in_tmp / "new").stat().st_ino != made[0]
