@@ -8,8 +8,9 @@ re-fixed on the room's walls in the range scan and the position on every map lan
 camera shows (the wheels slip as they push, and a slipping mecanum base turns), and succeeds
 within ``tolerance_m`` of ``back``. It watches its progress: a door that does not give (locked,
 blocked) stalls the base — less than ``stall_m`` along the line in ``stall_s`` — and is a Fail,
-as is ``timeout_s``; the restore backs out along the same line to the start estimate (the
-spring closes the door behind it). Give up: the restore does not get back.
+as is ``timeout_s``; the restore backs out along the same line to within ``restore_tolerance_m`` (1 cm) of the start
+estimate (the spring closes the door behind it): the 3 cm of the way through would leave a
+restore up to 3 cm off before any odometry drift, against the campaign's 5 cm bound. Give up: the restore does not get back.
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ class PassDoorConfig:
     speed: float = 0.22          # m/s along the line
     gain: float = 1.5            # 1/s across the line, rad/s per rad in heading
     tolerance_m: float = 0.03
+    restore_tolerance_m: float = 0.01  # back to the start estimate: a Fail promises the start
     stall_m: float = 0.02
     stall_s: float = 3.0
     timeout_s: float = 30.0
@@ -105,8 +107,8 @@ class PassDoor(ActionPrimitive):
             self.robot.reset_odometry(Pose2D(p.x + k * (fx - p.x), p.y + k * (fy - p.y), p.yaw))
             self.fixes += 1
 
-    def _drive(self, a: Pose2D, b: Pose2D, forward: bool) -> bool:
-        """One tick along the line a→b (towards b); True within tolerance of b."""
+    def _drive(self, a: Pose2D, b: Pose2D, tolerance_m: float) -> bool:
+        """One tick along the line a→b (towards b); True within ``tolerance_m`` of b."""
         cfg = self.cfg
         self.ticks += 1
         if self.ticks % cfg.look_every == 0:
@@ -116,7 +118,7 @@ class PassDoor(ActionPrimitive):
         c, s = math.cos(line_yaw), math.sin(line_yaw)
         dx, dy = b.x - p.x, b.y - p.y
         to_go, across = c * dx + s * dy, -s * dx + c * dy
-        if math.hypot(dx, dy) <= cfg.tolerance_m:
+        if math.hypot(dx, dy) <= tolerance_m:
             self.robot.set_base_twist(0.0, 0.0, 0.0)
             self.robot.step(cfg.dt)
             return True
@@ -133,7 +135,7 @@ class PassDoor(ActionPrimitive):
         return False
 
     def step(self) -> Status:
-        if self._drive(self.door.front, self.door.back, True):
+        if self._drive(self.door.front, self.door.back, self.cfg.tolerance_m):
             self.message = f"through {self.door.name} ({self.fixes} marker fixes)"
             return Status.SUCCESS
         return Status.RUNNING
@@ -154,7 +156,7 @@ class PassDoor(ActionPrimitive):
     def restore(self) -> Status | None:
         deadline = self.robot.time + self.cfg.timeout_s
         while self.robot.time < deadline:
-            if self._drive(self.door.back, self.start_pose, False):
+            if self._drive(self.door.back, self.start_pose, self.cfg.restore_tolerance_m):
                 return None
         self.robot.set_base_twist(0.0, 0.0, 0.0)
         self.message = f"could not back out of {self.door.name}"

@@ -80,3 +80,6 @@ def test_a_door_that_does_not_give_stalls_pass_door_and_is_backed_out_of() -> No
     assert result.status.value == "giveup"  # type: ignore[attr-defined]
     for r in passes:
         assert r.notes["restored"] is True, r.notes
+        # backed out to within 1 cm of the start estimate (the 3 cm of the way through
+        # would use most of a restore's 5 cm before any drift)
+        assert r.notes["base_error_m"] < 0.025, r.notes
