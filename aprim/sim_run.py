@@ -119,6 +119,7 @@ def sim_run_main(job: SimJob, *, stream: Any, stdout: Any, quiet: bool = False,
         stdout.write(json.dumps({
             "status": run.status, "executor_status": r.status.value, "reason": r.reason,
             "steps": r.steps, "sim_seconds": run.sim_seconds, "delivered": run.delivered,
+            "self_contacts": run.self_contacts,
             "conformance": {"ok": run.conformance.ok, "summary": run.conformance.summary()},
             "seed": job.seed, "world": job.world.name, "verified": verification.verified,
             "replay": job.replay, "out": str(job.out),
@@ -128,6 +129,8 @@ def sim_run_main(job: SimJob, *, stream: Any, stdout: Any, quiet: bool = False,
     done = f"done in the world ({text}): {run.delivered}; " if text else ""
     stdout.write(f"{run.status}: {r.reason} ({r.steps} steps, {run.sim_seconds:.1f} s "
                  f"simulated); {done}{run.conformance.summary()}\n")
+    stdout.write(f"self-collisions (MuJoCo arm–robot contacts): {run.self_contacts} "
+                 "physics steps\n")
     if run.report is not None:
         stdout.write(f"report: {run.report}\n")
     return 0 if run.status == "goal" else 1

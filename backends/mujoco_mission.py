@@ -89,6 +89,8 @@ class StepMeasure:
     finger_error_rad: float
     restored: bool | None      # a Fail within RestoreTolerance (None: not a Fail)
     message: str
+    #: physics steps in this run with an arm–robot contact (MuJoCo's, ``sim.self_contact``)
+    self_contacts: int = 0
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -119,6 +121,7 @@ class _Snapshot:
         self.arm = [float(d.qpos[m.joint(j).qposadr[0]]) for j in ARM_JOINTS]
         self.hand = [float(d.qpos[m.joint(j).qposadr[0]]) for j in HAND_JOINTS]
         self.holds_book = hand_grips_a_book(robot)
+        self.self_contacts = robot.self_contacts.steps
 
 
 class _Measured:
@@ -249,7 +252,7 @@ class SimMission:
                         and lift <= tol.lift_m and fingers_ok)
         return StepMeasure(index, call.row, call.primitive, call.param, result.outcome.value,
                            t0, self.robot.time - t0, wall, pos, yaw, arm, lift, hand, restored,
-                           result.message)
+                           result.message, b.self_contacts - a.self_contacts)
 
     def after_run(self, m: StepMeasure, prim: ActionPrimitive) -> None:
         inner = prim.inner if isinstance(prim, Injected) else None

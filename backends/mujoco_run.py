@@ -48,6 +48,11 @@ class SimRun:
         return self.result.ok and self.conformance.ok
 
     @property
+    def self_contacts(self) -> int:
+        """Physics steps with an arm–robot contact over the whole run (``sim.self_contact``)."""
+        return sum(m.self_contacts for m in self.measures)
+
+    @property
     def max_restore(self) -> StepMeasure | None:
         fails = [m for m in self.measures if m.outcome == "fail"]
         return max(fails, key=lambda m: m.base_error_m) if fails else None
@@ -131,6 +136,7 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
     summary = {"status": status, "executor_status": result.status.value,
                "conformance": {"ok": conf.ok, "summary": conf.summary()}, "truth": truth,  # the binding's reading of the world at the end
                "sim_seconds": sm.sim_time(), "world": sm.world.name,
+               "self_contacts": sm.robot.self_contacts.steps,
                "measures": [m.to_json() for m in sm.measures],
                "forced": [{"run": k, "outcome": o, "at": t} for k, o, t in sm.injector.forced]}
     write_atomic(out / "run.json", json.dumps(summary, indent=2) + "\n")
@@ -141,6 +147,7 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
         f"world {sm.world.name} (binding {sm.bound.binding.source.name}); "
         f"{sm.sim_time():.1f} s simulated",
         f"conformance: {conf.summary()}",
+        f"self-collisions (MuJoCo arm–robot contacts): {sm.robot.self_contacts.summary()}",
         f"at the end (the binding's predicates): {final}"
         + ("" if done is None else f"; done ({sm.bound.done_text}): {done}"),
     ]

@@ -51,6 +51,7 @@ class WorldRun:
     restores: tuple[dict[str, Any], ...]         # one per Fail: the simulator's measurement
     world: str = ""
     check: str = ""                     # the failed monitor check, if a violation
+    self_contacts: int = 0              # physics steps with an arm–robot contact (sim only)
 
     @property
     def restored_ok(self) -> bool:
@@ -59,7 +60,7 @@ class WorldRun:
     @property
     def clean(self) -> bool:
         return (self.status in ("goal", "giveup") and self.conformant and self.restored_ok
-                and (self.status != "goal" or self.delivered))
+                and (self.status != "goal" or self.delivered) and not self.self_contacts)
 
 
 class RunFn(Protocol):
@@ -77,6 +78,8 @@ def failure_signature(r: WorldRun) -> tuple[str, str]:
         return ("nonconformant", "")
     if r.status == "goal" and not r.delivered:
         return ("not-delivered", "")
+    if r.self_contacts:
+        return ("self-collision", "")
     return ("restore", "")
 
 

@@ -85,6 +85,7 @@ class WorldCampaignResult:
             "predicted_goal_rate": self.predicted_goal,
             "violations": self.violations, "failures": len(self.failures),
             "not_delivered": sum(1 for r in self.runs if r.status == "goal" and not r.delivered),
+            "self_collision_runs": sum(1 for r in self.runs if r.self_contacts),
             "fails_measured": len(self.fails),
             "fails_restored": sum(1 for x in self.fails if x.get("restored")),
             "max_restore_error": self.max_restore(),
@@ -101,6 +102,7 @@ class WorldCampaignResult:
             "run_list": [{"index": r.index, "seed": r.seed, "status": r.status,
                           "world": r.world, "steps": r.steps, "sim_seconds": r.sim_seconds,
                           "delivered": r.delivered, "conformant": r.conformant,
+                          "self_contacts": r.self_contacts,
                           "faults": list(r.faults), "reason": r.reason} for r in self.runs],
         }
 
@@ -127,6 +129,9 @@ class WorldCampaignResult:
             f"contract violations {self.violations}; runs not a path of the model "
             f"{sum(1 for r in self.runs if not r.conformant)}; GOAL without the task done "
             f"in the world {sum(1 for r in self.runs if r.status == 'goal' and not r.delivered)}",
+            f"self-collisions (MuJoCo arm–robot contacts): "
+            f"{sum(r.self_contacts for r in self.runs)} physics steps in "
+            f"{sum(1 for r in self.runs if r.self_contacts)} run(s)",
             f"Fails {len(self.fails)}, restored within 5 cm / 3° / 1° per joint "
             f"{sum(1 for x in self.fails if x.get('restored'))}; max restore error "
             f"{mr['base_error_m'] * 100:.2f} cm, {mr['yaw_error_deg']:.2f}°, arm "

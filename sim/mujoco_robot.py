@@ -50,6 +50,7 @@ from sim.robot_model import (
     SCAN_RAYS,
     scan_angles,
 )
+from sim.self_contact import SelfContactCounter
 from sim.world import World, book_placements
 from sim.world_builder import build_model, start_qpos
 from sim.world_loader import DEFAULT_WORLD, load_world
@@ -112,6 +113,8 @@ class MujocoRobot:
                                      m.sensor(f"{f}_prox_touch").adr[0]] for f, _, _ in FINGERS])
         self._ft_adr = (int(m.sensor("wrist_force").adr[0]), int(m.sensor("wrist_torque").adr[0]))
         self._angles = scan_angles()
+        #: ground truth: physics steps in which the robot touched itself (sim.self_contact)
+        self.self_contacts = SelfContactCounter(m)
         self.data.ctrl[self._arm_act] = self.data.qpos[self._arm_q]
         self.data.ctrl[self._hand_act] = self.data.qpos[self._hand_q]
         mujoco.mj_forward(m, self.data)
@@ -256,6 +259,7 @@ class MujocoRobot:
             self._events()
             self._drive_base()
             mujoco.mj_step(self.model, self.data)
+            self.self_contacts.update(self.data)
             self._enc_count += 1
             if self._enc_count == ENCODER_STEPS:
                 self._read_encoders(self._enc_count * h)

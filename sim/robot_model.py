@@ -41,9 +41,11 @@ __all__ = [
     "FINGER_KP",
     "FINGER_TORQUE",
     "HAND_JOINTS",
+    "MAST_BEHIND_LIFT",
     "SCAN_HEIGHT",
     "SCAN_MAX_RANGE",
     "SCAN_RAYS",
+    "SELF_CONTACT_SENSOR",
     "WRIST_FT_SITE",
     "add_robot",
     "scan_angles",
@@ -52,8 +54,11 @@ __all__ = [
 # Contact categories (contype bit, conaffinity mask); see docs/simulation.md.
 CONTACT_ENV = (1, 2 | 4 | 8)  # walls, furniture, obstacles: touch base, arm, books
 CONTACT_FLOOR = (16, 4 | 8)  # the floor: arm and books (the base floats on its planar joints)
-CONTACT_BASE = (2, 1 | 8)  # base: environment and books
-CONTACT_ARM = (4, 1 | 8 | 16)  # arm and hand: environment, books, floor (not itself)
+CONTACT_BASE = (2, 1 | 4 | 8)  # base and mast: environment, the arm, books
+# Arm and hand: environment, base and mast, their own non-adjacent links (MuJoCo never
+# collides a body with its parent; the hand's own parts are excluded in ``_exclude_hand_parts``),
+# books, floor.
+CONTACT_ARM = (4, 1 | 2 | 4 | 8 | 16)
 CONTACT_BOOK = (8, 1 | 2 | 4 | 8 | 16)  # books: everything
 
 BASE_HALF = (0.30, 0.25)
@@ -64,7 +69,15 @@ MAX_SPEED = 0.6
 MAX_YAW_RATE = 1.2
 
 SCAN_RAYS = 120
+#: The mast's centre this far behind the lift's axis: at the base's back edge. The arm's
+#: closed-form IK reaches low books with the lift at its bottom by leaning the upper arm
+#: back (APPROACH's low-shelf views: 4–9°, more when allowed); 7 cm behind (the old place)
+#: the shoulder was inside it, 13 cm behind the servo still pressed the upper arm into it.
+#: Here the upper arm may lean back ~60° before it touches (docs/decisions.md).
+MAST_BEHIND_LIFT = 0.39
+MAST_HALF = (0.04, 0.06, 0.55)
 WRIST_FT_SITE = "wrist_ft"
+SELF_CONTACT_SENSOR = "self_contact"
 SCAN_HEIGHT = 0.20
 SCAN_MAX_RANGE = 8.0
 
@@ -172,8 +185,9 @@ def _add_base(spec: mujoco.MjSpec) -> mujoco.MjsBody:
                           quat=[math.cos(math.pi / 4), math.sin(math.pi / 4), 0, 0],
                           rgba=[0.08, 0.08, 0.08, 1])
         _contact(w, (0, 0))
-    mast = base.add_geom(name="mast", type=G.mjGEOM_BOX, size=[0.04, 0.06, 0.55],
-                         pos=[_ARM[0].joint.origin[0] - 0.07, 0, BASE_TOP + 0.55],
+    mast = base.add_geom(name="mast", type=G.mjGEOM_BOX, size=list(MAST_HALF),
+                         pos=[_ARM[0].joint.origin[0] - MAST_BEHIND_LIFT, 0,
+                              BASE_TOP + MAST_HALF[2]],
                          rgba=[0.6, 0.62, 0.66, 1])
     _contact(mast, CONTACT_BASE)
     cam_pitch = BASE_CAMERA_PITCH
@@ -210,8 +224,11 @@ def _add_arm(spec: mujoco.MjSpec, base: mujoco.MjsBody) -> mujoco.MjsBody:
         nxt = _ARM[i + 1].joint.origin if i + 1 < len(_ARM) else (PALM_DEPTH, 0.0, 0.0)
         colour = colours[i % 2]
         if j.name == "lift":
-            g = body.add_geom(name="carriage", type=G.mjGEOM_BOX, size=[0.05, 0.07, 0.06],
-                              pos=[0, 0, 0.10], mass=d.mass, rgba=colour)
+            # Its top 15 cm under the shoulder's pitch axis: the upper arm may point ~50°
+            # down before it touches (SEARCH's low views point it 35° down; 0.16 m high, the
+            # old box, took the upper arm's underside at 35°).
+            g = body.add_geom(name="carriage", type=G.mjGEOM_BOX, size=[0.05, 0.07, 0.05],
+                              pos=[0, 0, 0.05], mass=d.mass, rgba=colour)
         elif j.name == "wrist_roll":
             # The wrist force-torque sensor: what the hand (palm, fingers, anything they
             # hold) loads the wrist with, in this link's frame (docs/simulation.md).
@@ -286,9 +303,32 @@ def _add_hand(spec: mujoco.MjSpec, hand: mujoco.MjsBody) -> None:
             act.forcerange = [-FINGER_TORQUE, FINGER_TORQUE]
 
 
+def _exclude_hand_parts(spec: mujoco.MjSpec) -> None:
+    """The hand's own parts (palm, each finger's links) never collide with each other: a
+    finger closing on nothing would otherwise stop on the fingers opposite and its touch
+    sensors would read a grasp. An idealisation, listed in docs/simulation.md."""
+    bodies = [f"link_{_ARM[-1].joint.name}"] + [f"{n}_{p}" for n, _, _ in FINGERS
+                                                 for p in ("prox", "dist")]
+    for i, a in enumerate(bodies):
+        for b in bodies[i + 1:]:
+            spec.add_exclude(bodyname1=a, bodyname2=b)
+
+
+def _add_self_contact_sensor(spec: mujoco.MjSpec) -> None:
+    """MuJoCo's contact sensor over the robot's subtree against itself: its value after a step
+    is the number of contacts between two robot geoms (read by ``sim.self_contact``; computed
+    in C, so counting costs nothing when the robot does not touch itself)."""
+    s = spec.add_sensor(name=SELF_CONTACT_SENSOR, type=mujoco.mjtSensor.mjSENS_CONTACT,
+                        objtype=mujoco.mjtObj.mjOBJ_XBODY, objname="base",
+                        reftype=mujoco.mjtObj.mjOBJ_XBODY, refname="base")
+    s.intprm = [1, 0, 1]  # data "found" (the number of matching contacts), no reduction, 1 slot
+
+
 def add_robot(spec: mujoco.MjSpec) -> None:
     """Add the robot to ``spec``. Its base body sits at the world origin, so the base joint
     values *are* the world pose (x, y, yaw); the caller sets them to the start pose."""
     base = _add_base(spec)
     hand = _add_arm(spec, base)
     _add_hand(spec, hand)
+    _exclude_hand_parts(spec)
+    _add_self_contact_sensor(spec)
