@@ -38,12 +38,14 @@ from primitives.robot import (
 from primitives.world_map import Pose2D
 from sim.appearance import CalibrationDraw, corrupt_frame, draw_calibration, motion_blur_px
 from sim.faults import Occlusion, Streams, WorldFaults, streams
+from sim.footprint import Footprint
 from sim.mecanum import MECANUM
 from sim.rendering import CameraRenderer
 from sim.robot_model import (
     ARM_JOINTS,
     DESCRIPTION,
     FINGERS,
+    FOOTPRINT_HALF,
     HAND_JOINTS,
     SCAN_HEIGHT,
     SCAN_MAX_RANGE,
@@ -62,6 +64,9 @@ CONTACT_FORCE_THRESHOLD = 0.05  # N on a finger's touch sensors counts as a cont
 ENCODER_STEPS = 5  # physics steps per encoder reading: 10 ms, a 100 Hz wheel-encoder loop
 PARK_OFFSET = 3.0  # removed books wait this far outside the room, standing on the floor
 OCCLUSION_GREY = 90  # the flat grey of a camera occlusion fault
+#: a hidden obstacle a fault brings in is set down only this far (m) clear of the base (a person
+#: puts a box down beside a robot, not on it); until then it waits
+OBSTACLE_CLEARANCE = 0.10
 
 
 def paint_occlusion(img: npt.NDArray[np.uint8], occ: Occlusion) -> None:
@@ -414,7 +419,11 @@ class MujocoRobot:
         t = self.data.time
         plan = self.faults
         for i, ob in enumerate(plan.obstacles):
-            if i not in self._events_done and t >= ob.at:
+            # due, and set down only where it does not land on the robot (a box appearing
+            # inside the base would throw it aside: no world does that); until then it waits
+            if i not in self._events_done and t >= ob.at and self._clear_of_robot(ob.name,
+                                                                                  ob.x, ob.y,
+                                                                                  ob.yaw):
                 self._events_done.add(i)
                 self._place_obstacle(ob.name, ob.x, ob.y, ob.yaw)
         tf = plan.target
@@ -431,6 +440,19 @@ class MujocoRobot:
                 continue
             active = push.at <= t < push.at + push.duration
             d.xfrc_applied[body, :3] = push.force if active else (0.0, 0.0, 0.0)
+
+    def _clear_of_robot(self, name: str, x: float | None, y: float | None,
+                        yaw: float | None) -> bool:
+        """Would obstacle ``name`` at that pose stay :data:`OBSTACLE_CLEARANCE` clear of the
+        base's footprint (wheels included)?"""
+        spec = next((o for o in self.world.obstacles if o.name == name), None)
+        if spec is None:
+            return True  # _place_obstacle names the mistake
+        p = self.true_pose()
+        robot = Footprint(p.x, p.y, p.yaw, *FOOTPRINT_HALF)
+        box = Footprint(spec.x if x is None else x, spec.y if y is None else y,
+                        spec.yaw if yaw is None else yaw, spec.half_x, spec.half_y)
+        return not robot.inflated(OBSTACLE_CLEARANCE).overlaps(box)
 
     def _place_obstacle(self, name: str, x: float | None, y: float | None,
                         yaw: float | None) -> None:

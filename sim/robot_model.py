@@ -40,6 +40,7 @@ __all__ = [
     "FINGERS",
     "FINGER_KP",
     "FINGER_TORQUE",
+    "FOOTPRINT_HALF",
     "HAND_JOINTS",
     "MAST_BEHIND_LIFT",
     "SCAN_HEIGHT",
@@ -62,6 +63,9 @@ CONTACT_ARM = (4, 1 | 2 | 4 | 8 | 16)
 CONTACT_BOOK = (8, 1 | 2 | 4 | 8 | 16)  # books: everything
 
 BASE_HALF = (0.30, 0.25)
+#: the base's outline on the floor, half sizes: the bumper (1.5 cm ahead) and the wheels
+#: (their outer faces 6.5 cm beside the chassis) included
+FOOTPRINT_HALF = (BASE_HALF[0] + 0.015, BASE_HALF[1] + 0.035 + 0.03)
 BASE_TOP = 0.30
 BASE_MASS = 30.0
 BASE_JOINTS = ("base_x", "base_y", "base_yaw")
