@@ -81,7 +81,7 @@ class SimCampaignRun:
         return WorldRun(index, seed, r.status.value, reason, run.conformance.ok, run.delivered,
                         r.steps, run.sim_seconds, time.perf_counter() - t0,
                         tuple(fault_item_json(x) for x in items), keep, outcomes, restores,
-                        world.name, check)
+                        world.name, check, run.forced, run.dropped)
 
 
 def _ranges(ranges: CampaignFaultRanges | None, binding: Binding | None) -> CampaignFaultRanges:

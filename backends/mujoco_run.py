@@ -24,6 +24,7 @@ from planner.registry import FunctionBackend, Registry
 from planner.trace import TraceHeader, write_atomic, write_trace
 from reports.run_report import ReportInputs, write_run_report
 from sim.fault_file import SimFaults, sim_faults_to_json
+from sim.ground_truth import dropped_books
 from sim.injection import ForcedPattern
 from sim.world import World
 from spec.model import Mission
@@ -42,6 +43,9 @@ class SimRun:
     sim_seconds: float
     status: str                 # the run's status, "violation" when conformance failed
     report: Path | None
+    #: forced outcomes that happened: (primitive run, "fail"/"giveup", simulated time)
+    forced: tuple[tuple[int, str, float], ...] = ()
+    dropped: tuple[str, ...] = ()   # books on no support at the end (sim.ground_truth)
 
     @property
     def ok(self) -> bool:
@@ -92,7 +96,7 @@ def run_in_sim(mission: Mission, world: World, *, binding: BindingArg = None, se
             report = _write_run_dir(out, ex, result, sm, f, pattern, check, conf, status,
                                     truth)
         return SimRun(result, conf, delivered, tuple(sm.measures), sm.sim_time(), status,
-                      report)
+                      report, tuple(sm.injector.forced), dropped_books(sm.robot))
     finally:
         sm.close()
 

@@ -51,10 +51,22 @@ class WorldRun:
     restores: tuple[dict[str, Any], ...]         # one per Fail: the simulator's measurement
     world: str = ""
     check: str = ""                     # the failed monitor check, if a violation
+    #: forced outcomes that happened, (primitive run, "fail"/"giveup", simulated time)
+    forced: tuple[tuple[int, str, float], ...] = ()
+    dropped: tuple[str, ...] = ()       # books on no support at the end of the run
 
     @property
     def restored_ok(self) -> bool:
         return all(bool(r.get("restored")) for r in self.restores)
+
+    @property
+    def goal_possible(self) -> bool:
+        """Whether the contract allowed a GOAL: the target did not vanish and no forced Give up
+        fired (either must end the run in GIVEUP, whatever the primitives do)."""
+        used = self.faults if self.kept is None else tuple(self.faults[k] for k in self.kept)
+        vanished = any(f.get("fault") == "TargetFault" and f.get("kind") == "absent"
+                       for f in used)
+        return not vanished and not any(o == "giveup" for _, o, _ in self.forced)
 
     @property
     def clean(self) -> bool:

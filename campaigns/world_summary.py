@@ -49,6 +49,23 @@ class WorldCampaignResult:
         return wilson(self.count("goal"), self.n)
 
     @property
+    def possible(self) -> tuple[WorldRun, ...]:
+        """The runs where GOAL was possible (:attr:`WorldRun.goal_possible`)."""
+        return tuple(r for r in self.runs if r.goal_possible)
+
+    def possible_goal_rate(self) -> tuple[int, int, float, float]:
+        """GOAL count, run count and the 95 % interval over :attr:`possible`."""
+        runs = self.possible
+        k = sum(1 for r in runs if r.status == "goal")
+        lo, hi = wilson(k, len(runs))
+        return k, len(runs), lo, hi
+
+    @property
+    def dropped(self) -> tuple[WorldRun, ...]:
+        """Runs that ended with a book on no support (on the floor)."""
+        return tuple(r for r in self.runs if r.dropped)
+
+    @property
     def failures(self) -> tuple[WorldRun, ...]:
         return tuple(r for r in self.runs if not r.clean)
 
@@ -83,6 +100,8 @@ class WorldCampaignResult:
             "outcomes": dict(Counter(r.status for r in self.runs)),
             "goal_rate": self.goal_rate, "goal_rate_95": [lo, hi],
             "predicted_goal_rate": self.predicted_goal,
+            "goal_possible": dict(zip(("goal", "runs", "lo", "hi"), self.possible_goal_rate())),
+            "dropped_books": sum(len(r.dropped) for r in self.runs),
             "violations": self.violations, "failures": len(self.failures),
             "not_delivered": sum(1 for r in self.runs if r.status == "goal" and not r.delivered),
             "fails_measured": len(self.fails),
@@ -101,8 +120,20 @@ class WorldCampaignResult:
             "run_list": [{"index": r.index, "seed": r.seed, "status": r.status,
                           "world": r.world, "steps": r.steps, "sim_seconds": r.sim_seconds,
                           "delivered": r.delivered, "conformant": r.conformant,
+                          "goal_possible": r.goal_possible, "dropped": list(r.dropped),
+                          "forced": [{"run": k, "outcome": o, "at": t} for k, o, t in r.forced],
                           "faults": list(r.faults), "reason": r.reason} for r in self.runs],
         }
+
+    def _possible_line(self) -> str:
+        k, n, lo, hi = self.possible_goal_rate()
+        gone = [r for r in self.runs if not r.goal_possible]
+        other = [r.index for r in self.possible if r.status != "goal"]
+        rate = f"{k / n:.3f} (95% CI {lo:.3f}..{hi:.3f})" if n else "n/a"
+        return (f"GOAL rate where GOAL was possible (target not vanished, no forced Give up "
+                f"fired): {rate}, {k} of {n} runs; {len(gone)} runs could only give up"
+                + ("" if not other else
+                   "; not GOAL although possible: runs " + ", ".join(map(str, other))))
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2)
@@ -124,9 +155,14 @@ class WorldCampaignResult:
             f"GOAL rate {self.goal_rate:.3f} (95% CI {lo:.3f}..{hi:.3f})"
             + ("" if self.predicted_goal is None else
                f"; the table predicts {self.predicted_goal:.3f} from the observed rates"),
+            self._possible_line(),
             f"contract violations {self.violations}; runs not a path of the model "
             f"{sum(1 for r in self.runs if not r.conformant)}; GOAL without the task done "
             f"in the world {sum(1 for r in self.runs if r.status == 'goal' and not r.delivered)}",
+            f"books dropped (on no support at a run's end) "
+            f"{sum(len(r.dropped) for r in self.runs)}"
+            + ("" if not self.dropped else
+               " (runs " + ", ".join(str(r.index) for r in self.dropped) + ")"),
             f"Fails {len(self.fails)}, restored within 5 cm / 3° / 1° per joint "
             f"{sum(1 for x in self.fails if x.get('restored'))}; max restore error "
             f"{mr['base_error_m'] * 100:.2f} cm, {mr['yaw_error_deg']:.2f}°, arm "

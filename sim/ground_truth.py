@@ -40,8 +40,8 @@ from sim.world import (
     shelf_stand,
 )
 
-__all__ = ["BookState", "Tolerances", "book_state", "ground_truth", "hand_grips_a_book",
-           "hand_touches_a_book"]
+__all__ = ["BookState", "Tolerances", "book_state", "dropped_books", "ground_truth",
+           "hand_grips_a_book", "hand_touches_a_book"]
 
 Value = bool | int | str
 
@@ -191,6 +191,26 @@ def book_state(robot: MujocoRobot, book_id: str, tol: Tolerances = Tolerances())
     holding = (fingers >= 2 and shelf == "" and lowest > tol.floor_clearance
                and not resting_on_desk)
     return BookState(near, fingers, holding, resting_on_desk and fingers == 0, shelf, board)
+
+
+def dropped_books(robot: MujocoRobot, tol: Tolerances = Tolerances()) -> tuple[str, ...]:
+    """The books in the room that rest on no support: not in a shelf's book region, not on
+    the desk top, and touched by no finger (on the floor, or anywhere else a fall left them).
+    A book taken out of the world by a fault (parked outside the room) is not counted."""
+    room = robot.world.room
+    out = []
+    for b in robot.world.catalogue:
+        try:
+            body = robot.book_body(b.id)
+        except KeyError:
+            continue
+        x, y = float(robot.data.xpos[body][0]), float(robot.data.xpos[body][1])
+        if not (room.xmin <= x <= room.xmax and room.ymin <= y <= room.ymax):
+            continue
+        s = book_state(robot, b.id, tol)
+        if not (s.on_shelf or s.on_desk or s.fingers > 0):  # on_desk: with no finger on it
+            out.append(b.id)
+    return tuple(out)
 
 
 def hand_touches_a_book(robot: MujocoRobot) -> bool:

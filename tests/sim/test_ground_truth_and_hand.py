@@ -10,7 +10,7 @@ import numpy as np
 
 from primitives.robot import Robot, forward_kinematics
 from sim.arm_pose import face_book, place_base, solve_hand_pose
-from sim.ground_truth import Tolerances, ground_truth
+from sim.ground_truth import Tolerances, dropped_books, ground_truth
 from sim.mujoco_robot import MujocoRobot
 from sim.robot_model import ARM_JOINTS
 from sim.world import desk_stand, shelf_stand
@@ -112,6 +112,33 @@ def test_on_desk(ideal_robot: MujocoRobot) -> None:
     r.step(0.5)
     gt = ground_truth(r)
     assert gt["on_desk"] is True and gt["target_on_shelf"] == "" and gt["holding"] is False
+
+
+def test_dropped_books_are_those_on_no_support(ideal_robot: MujocoRobot) -> None:
+    r = ideal_robot
+    m, d = r.model, r.data
+    assert dropped_books(r) == ()  # every book on its shelf (or the desk) at the start
+    book = r.world.book(r.world.target)
+    body = r.book_body(book.id)
+    adr = m.jnt_qposadr[m.body_jntadr[body]]
+    c = math.cos(math.pi / 4)
+    # Flat on the floor in the middle of the room: dropped.
+    room = r.world.room
+    mid = ((room.xmin + room.xmax) / 2, (room.ymin + room.ymax) / 2)
+    d.qpos[adr:adr + 7] = [mid[0], mid[1], book.thickness / 2 + 0.002, c, c, 0, 0]
+    d.qvel[m.jnt_dofadr[m.body_jntadr[body]] + 2] = -1e-3
+    r.step(0.5)
+    assert dropped_books(r) == (book.id,)
+    # Flat on the desk top: put down, not dropped.
+    desk = r.world.desk
+    d.qpos[adr:adr + 7] = [desk.x, desk.y, desk.height + book.thickness / 2 + 0.002, c, c, 0, 0]
+    d.qvel[m.jnt_dofadr[m.body_jntadr[body]] + 2] = -1e-3
+    r.step(0.5)
+    assert dropped_books(r) == ()
+    # Parked outside the room (a vanished target): not counted.
+    d.qpos[adr:adr + 7] = [room.xmax + 5.0, room.ymin, book.height / 2, 1, 0, 0, 0]
+    r.step(0.2)
+    assert dropped_books(r) == ()
 
 
 def test_description_kinematics_match_the_model(ideal_robot: MujocoRobot) -> None:
