@@ -81,7 +81,8 @@ class SimCampaignRun:
         return WorldRun(index, seed, r.status.value, reason, run.conformance.ok, run.delivered,
                         r.steps, run.sim_seconds, time.perf_counter() - t0,
                         tuple(fault_item_json(x) for x in items), keep, outcomes, restores,
-                        world.name, check, run.forced, run.dropped)
+                        world.name, check, run.forced, run.dropped,
+                        run.target_searches)
 
 
 def _ranges(ranges: CampaignFaultRanges | None, binding: Binding | None) -> CampaignFaultRanges:

@@ -35,7 +35,7 @@ from primitives.navigation.move_params import MoveReport
 from primitives.navigation.move_to import MoveTo
 from primitives.perception.search import Search
 from sim.faults import WorldFaults
-from sim.ground_truth import hand_grips_a_book
+from sim.ground_truth import ground_truth, hand_grips_a_book
 from sim.injection import ForcedFailure, ForcedPattern, Injected, Injector
 from sim.known_map import known_map
 from sim.mujoco_robot import MujocoRobot
@@ -176,6 +176,8 @@ class SimMission:
         self.measures: list[StepMeasure] = []
         self.move_reports: list[tuple[int, MoveReport]] = []
         self.looks: list[SearchLook] = []
+        #: primitive runs that were a SEARCH at the shelf holding the target (ground truth)
+        self.target_searches: list[int] = []
         self.primitives: dict[str, _Measured] = {}
         for name, by_param in bound.implementations().items():
             makers = {param: self._maker(r) for param, r in by_param.items()}
@@ -257,6 +259,9 @@ class SimMission:
             self.move_reports.append((m.index, inner.last_report))
         if isinstance(inner, Search):
             self.looks.append(_best_look(m.index, inner))
+            gt = ground_truth(self.robot)
+            if gt["at_shelf"] and gt["at_shelf"] == gt["target_on_shelf"]:
+                self.target_searches.append(m.index)
 
 
 def _best_look(step: int, s: Search) -> SearchLook:

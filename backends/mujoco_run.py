@@ -46,6 +46,7 @@ class SimRun:
     #: forced outcomes that happened: (primitive run, "fail"/"giveup", simulated time)
     forced: tuple[tuple[int, str, float], ...] = ()
     dropped: tuple[str, ...] = ()   # books on no support at the end (sim.ground_truth)
+    target_searches: tuple[int, ...] = ()   # SEARCH runs at the shelf holding the target
 
     @property
     def ok(self) -> bool:
@@ -96,7 +97,8 @@ def run_in_sim(mission: Mission, world: World, *, binding: BindingArg = None, se
             report = _write_run_dir(out, ex, result, sm, f, pattern, check, conf, status,
                                     truth)
         return SimRun(result, conf, delivered, tuple(sm.measures), sm.sim_time(), status,
-                      report, tuple(sm.injector.forced), dropped_books(sm.robot))
+                      report, tuple(sm.injector.forced), dropped_books(sm.robot),
+                      tuple(sm.target_searches))
     finally:
         sm.close()
 

@@ -54,6 +54,8 @@ class WorldRun:
     #: forced outcomes that happened, (primitive run, "fail"/"giveup", simulated time)
     forced: tuple[tuple[int, str, float], ...] = ()
     dropped: tuple[str, ...] = ()       # books on no support at the end of the run
+    #: primitive runs that were a SEARCH at the shelf holding the target (ground truth)
+    target_searches: tuple[int, ...] = ()
 
     @property
     def restored_ok(self) -> bool:
@@ -61,12 +63,17 @@ class WorldRun:
 
     @property
     def goal_possible(self) -> bool:
-        """Whether the contract allowed a GOAL: the target did not vanish and no forced Give up
-        fired (either must end the run in GIVEUP, whatever the primitives do)."""
+        """Whether the table still had a way to GOAL after the faults: the target did not
+        vanish, no forced Give up fired, and no forced Fail hit the SEARCH of the shelf
+        holding the target (a Fail of SEARCH says "not on this shelf" and the table never
+        searches a shelf again). Each of those must end the run in GIVEUP, whatever the
+        primitives do."""
         used = self.faults if self.kept is None else tuple(self.faults[k] for k in self.kept)
         vanished = any(f.get("fault") == "TargetFault" and f.get("kind") == "absent"
                        for f in used)
-        return not vanished and not any(o == "giveup" for _, o, _ in self.forced)
+        gave_up = any(o == "giveup" for _, o, _ in self.forced)
+        lost = any(o == "fail" and k in self.target_searches for k, o, _ in self.forced)
+        return not (vanished or gave_up or lost)
 
     @property
     def clean(self) -> bool:

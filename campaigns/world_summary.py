@@ -121,6 +121,7 @@ class WorldCampaignResult:
                           "world": r.world, "steps": r.steps, "sim_seconds": r.sim_seconds,
                           "delivered": r.delivered, "conformant": r.conformant,
                           "goal_possible": r.goal_possible, "dropped": list(r.dropped),
+                          "target_searches": list(r.target_searches),
                           "forced": [{"run": k, "outcome": o, "at": t} for k, o, t in r.forced],
                           "faults": list(r.faults), "reason": r.reason} for r in self.runs],
         }
@@ -130,8 +131,9 @@ class WorldCampaignResult:
         gone = [r for r in self.runs if not r.goal_possible]
         other = [r.index for r in self.possible if r.status != "goal"]
         rate = f"{k / n:.3f} (95% CI {lo:.3f}..{hi:.3f})" if n else "n/a"
-        return (f"GOAL rate where GOAL was possible (target not vanished, no forced Give up "
-                f"fired): {rate}, {k} of {n} runs; {len(gone)} runs could only give up"
+        return (f"GOAL rate where GOAL was possible (target not vanished, no forced Give up, "
+                f"no forced Fail of the target shelf's SEARCH): {rate}, {k} of {n} runs; "
+                f"runs that could only give up {len(gone)}"
                 + ("" if not other else
                    "; not GOAL although possible: runs " + ", ".join(map(str, other))))
 

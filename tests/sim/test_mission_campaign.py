@@ -2,8 +2,10 @@
 
 Every run ends in GOAL or GIVEUP, no contract violation, every trace a path of the proved
 model, every Fail restored within 5 cm / 3° / 1° per joint, every GOAL with the book on the
-goal desk; the GOAL rate with its interval and the table's prediction from the observed
-outcome rates are printed. A two-run smoke test runs in the default tier.
+goal desk, no book left on the floor; the GOAL rate with its interval, the GOAL rate over the
+runs where GOAL was possible (target not vanished, no forced Give up fired) and the table's
+prediction from the observed outcome rates are printed. A two-run smoke test runs in the
+default tier.
 """
 
 from __future__ import annotations
@@ -41,7 +43,10 @@ def _assert_clean(result) -> None:  # type: ignore[no-untyped-def]
         assert r.restored_ok, (r.index, r.restores)
         if r.status == "goal":
             assert r.delivered, (r.index, "GOAL without the book on the desk")
+        assert not r.dropped, (r.index, "books left on no support", r.dropped)
     assert result.violations == 0 and not result.failures
+    k, n, lo, hi = result.possible_goal_rate()  # the fidelity figure, printed beside the rate
+    assert 0.0 <= lo <= (k / n if n else 0.0) <= hi <= 1.0
     lo, hi = result.goal_interval
     assert 0.0 <= lo <= result.goal_rate <= hi <= 1.0
     assert result.predicted_goal is not None
