@@ -104,6 +104,7 @@ class WorldCampaignResult:
             "dropped_books": sum(len(r.dropped) for r in self.runs),
             "violations": self.violations, "failures": len(self.failures),
             "not_delivered": sum(1 for r in self.runs if r.status == "goal" and not r.delivered),
+            "self_collision_runs": sum(1 for r in self.runs if r.self_contacts),
             "fails_measured": len(self.fails),
             "fails_restored": sum(1 for x in self.fails if x.get("restored")),
             "max_restore_error": self.max_restore(),
@@ -123,6 +124,7 @@ class WorldCampaignResult:
                           "goal_possible": r.goal_possible, "dropped": list(r.dropped),
                           "target_searches": list(r.target_searches),
                           "forced": [{"run": k, "outcome": o, "at": t} for k, o, t in r.forced],
+                          "self_contacts": r.self_contacts,
                           "faults": list(r.faults), "reason": r.reason} for r in self.runs],
         }
 
@@ -165,6 +167,9 @@ class WorldCampaignResult:
             f"{sum(len(r.dropped) for r in self.runs)}"
             + ("" if not self.dropped else
                " (runs " + ", ".join(str(r.index) for r in self.dropped) + ")"),
+            f"self-collisions (MuJoCo arm–robot contacts): "
+            f"{sum(r.self_contacts for r in self.runs)} physics steps in "
+            f"{sum(1 for r in self.runs if r.self_contacts)} run(s)",
             f"Fails {len(self.fails)}, restored within 5 cm / 3° / 1° per joint "
             f"{sum(1 for x in self.fails if x.get('restored'))}; max restore error "
             f"{mr['base_error_m'] * 100:.2f} cm, {mr['yaw_error_deg']:.2f}°, arm "
