@@ -4,18 +4,15 @@ Campaign seed 8, run 62 (`aprim campaign --backend sim --seed 8 --runs 100 --run
 --keep-faults 1`): the 0.4 × 0.4 m box appears at (6.514, 3.967) while the robot stands at
 shelf_b's stand running SEARCH; its edge is inside the robot's 0.39 m radius and MuJoCo pushes
 the base ~24 cm — a contract violation (`at` shelf -> elsewhere) no primitive could prevent.
-The fault model's defect, in `sim.mujoco_robot` (not this branch's part): kept here as a
-strict xfail so that the fix (an appearing obstacle waits until the robot is off its
-footprint) turns it into a pass and the marker must go. The control: the same box appearing
-at its world-file pose, clear of the robot, does not move it.
+The fault model's defect: an appearing obstacle now waits until it is 10 cm clear of the
+robot's footprint (`sim.mujoco_robot.OBSTACLE_CLEARANCE`). The control: the same box
+appearing at its world-file pose, clear of the robot, does not move it either.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-
-import pytest
 
 from sim.arm_pose import place_base
 from sim.faults import ObstacleAppears, WorldFaults
@@ -44,7 +41,5 @@ def test_control_a_box_clear_of_the_robot_leaves_it_where_it_stands(office: Worl
     assert _pushed(office, 6.3 - 0.3, 3.9) < 0.005  # 1.1 m from the stand: clear
 
 
-@pytest.mark.xfail(strict=True, reason="sim.mujoco_robot places an appearing obstacle even "
-                   "inside the robot (campaign seed 8 run 62); the fix is another part's")
 def test_a_box_appearing_on_the_robot_does_not_push_it(office: World) -> None:
     assert _pushed(office, 6.514, 3.967) < 0.005
