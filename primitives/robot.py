@@ -32,7 +32,6 @@ __all__ = [
     "Robot",
     "RobotDescription",
     "Wrench",
-    "forward_kinematics",
 ]
 
 CameraName = Literal["hand", "base"]
@@ -64,8 +63,9 @@ class HandState:
 class Wrench:
     """What the wrist force-torque sensor reads: the force (N) and torque (N·m) the hand and
     whatever it holds exert on the wrist, in the last arm link's frame (see
-    :func:`forward_kinematics`). Holding a book still, ``force`` is the weight of hand and book
-    pulling down; a surface taking the book's weight takes that share off it.
+    :func:`primitives.arm_kinematics.forward_kinematics`). Holding a book still, ``force`` is
+    the weight of hand and book pulling down; a surface taking the book's weight takes that
+    share off it.
     """
 
     stamp: float
@@ -200,34 +200,3 @@ class Robot(Protocol):
     def step(self, dt: float) -> None:
         """Advance the robot (and the world) by ``dt`` seconds under the current commands."""
         ...
-
-
-def _rotation(axis: tuple[float, float, float], angle: float) -> npt.NDArray[np.float64]:
-    a = np.asarray(axis, dtype=float)
-    a = a / np.linalg.norm(a)
-    k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-    out: npt.NDArray[np.float64] = np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * (k @ k)
-    return out
-
-
-def forward_kinematics(
-    description: RobotDescription, q: Sequence[float]
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """Position and rotation matrix of the last arm link in the base frame for joint values ``q``.
-
-    The tool point is ``pos + rot @ description.tool_offset``.
-
-    Raises:
-        ValueError: if ``q`` does not have one value per arm joint.
-    """
-    if len(q) != len(description.arm):
-        raise ValueError(f"expected {len(description.arm)} joint values, got {len(q)}")
-    pos = np.zeros(3)
-    rot = np.eye(3)
-    for joint, value in zip(description.arm, q):
-        pos = pos + rot @ np.asarray(joint.origin, dtype=float)
-        if joint.kind == "slide":
-            pos = pos + rot @ (np.asarray(joint.axis, dtype=float) * float(value))
-        else:
-            rot = rot @ _rotation(joint.axis, float(value))
-    return pos, rot

@@ -49,7 +49,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from primitives.perception.arm_sweep import ArmGeometry, solve_point
+from primitives.arm_kinematics import ArmGeometry, solve_point
 from primitives.vision.benchmark import LabelledView
 from primitives.vision.camera import CameraIntrinsics, RigidTransform, optical_from_mujoco
 from primitives.vision.template_match import Box

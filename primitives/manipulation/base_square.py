@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from primitives.arm_kinematics import ArmGeometry
 from primitives.manipulation.motion_player import BookEstimate
-from primitives.perception.arm_sweep import ArmGeometry
 from primitives.robot import Robot
 from primitives.world_map import Pose2D
 

@@ -27,7 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from primitives.robot import Robot, forward_kinematics
+from primitives.arm_kinematics import forward_kinematics
+from primitives.robot import Robot
 
 __all__ = ["GRAVITY", "LandingConfig", "LandingDetector", "vertical_load"]
 

@@ -24,7 +24,7 @@ from enum import Enum
 import numpy as np
 import numpy.typing as npt
 
-from primitives.manipulation.arm_kinematics import (
+from primitives.arm_kinematics import (
     HandPose,
     hand_frame,
     interpolate,

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from primitives.arm_kinematics import tool_pose
 from primitives.base import ActionPrimitive, Call, Status
-from primitives.manipulation.arm_kinematics import tool_pose
 from primitives.manipulation.grasp_monitor import GraspMonitor
 from primitives.manipulation.keyframe_tick import tick_motion
 from primitives.manipulation.motion_player import (

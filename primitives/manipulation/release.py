@@ -28,8 +28,8 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 
+from primitives.arm_kinematics import tool_pose
 from primitives.base import ActionPrimitive, Call, Status
-from primitives.manipulation.arm_kinematics import tool_pose
 from primitives.manipulation.grasp_monitor import GraspMonitor
 from primitives.manipulation.keyframe_tick import tick_motion
 from primitives.manipulation.motion_player import (

@@ -22,8 +22,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from primitives.arm_kinematics import ArmGeometry, solve_point
 from primitives.manipulation.motion_player import BookEstimate
-from primitives.perception.arm_sweep import ArmGeometry, camera_in_base, solve_point
+from primitives.perception.arm_sweep import camera_in_base
 from primitives.perception.search import locate_in_view, to_bgr
 from primitives.perception.shelf_frame import ShelfFace, rectify
 from primitives.robot import Robot

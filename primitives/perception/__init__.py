@@ -1,7 +1,8 @@
 """SEARCH and APPROACH as action primitives on the Robot interface (issue 6).
 
-- :mod:`primitives.perception.arm_sweep` — closed-form arm inverse kinematics for the hand
-  camera and tool from ``Robot.description``, and joint-space moves driven tick by tick.
+- :mod:`primitives.perception.arm_sweep` — the hand camera's pose on the arm's forward
+  kinematics, and joint-space moves driven tick by tick (the IK is
+  :mod:`primitives.arm_kinematics`).
 - :mod:`primitives.perception.shelf_frame` — the shelf face measured in the base frame from the
   range scan, and the rectifying view (a virtual camera square to the shelf).
 - :mod:`primitives.perception.search` — ``Search``: sweep the hand camera over a shelf region

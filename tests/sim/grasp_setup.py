@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from primitives.manipulation.arm_kinematics import HandPose, hand_frame, solve_ik
+from primitives.arm_kinematics import HandPose, hand_frame, solve_ik
 from primitives.manipulation.motion_player import BookEstimate
 from primitives.world_map import Pose2D
 from sim.arm_pose import place_base

@@ -8,7 +8,8 @@ import math
 import mujoco
 import numpy as np
 
-from primitives.robot import Robot, forward_kinematics
+from primitives.arm_kinematics import forward_kinematics
+from primitives.robot import Robot
 from sim.arm_pose import face_book, place_base, solve_hand_pose
 from sim.ground_truth import Tolerances, ground_truth
 from sim.mujoco_robot import MujocoRobot

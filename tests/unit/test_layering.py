@@ -7,8 +7,9 @@ Every ``import``/``from ... import`` of our own packages is read from the source
 - ``proofs`` only ``spec``;
 - ``primitives`` only ``spec``;
 - ``sim`` only ``primitives``' Robot interface and world map (``primitives.robot``,
-  ``primitives.world_map``; ``primitives.base`` for fault injection, which wraps a primitive)
-  and ``spec`` (located errors, YAML);
+  ``primitives.world_map``; ``primitives.base`` for fault injection, which wraps a primitive;
+  ``primitives.arm_kinematics``, the description's kinematics, for posing the arm) and
+  ``spec`` (located errors, YAML);
 - ``planner`` never ``sim`` (nor ``campaigns``, ``backends`` or ``aprim``);
 - ``campaigns`` (fault plans, chunk runs, workers, shrinking, summaries) run the planner:
   ``spec``, ``proofs`` and ``planner`` only, never a simulator or a backend;
@@ -41,7 +42,8 @@ ALLOWED: dict[str, tuple[str, ...]] = {
     "spec": (),
     "proofs": ("spec",),
     "primitives": ("spec",),
-    "sim": ("spec", "primitives.robot", "primitives.world_map", "primitives.base"),
+    "sim": ("spec", "primitives.robot", "primitives.world_map", "primitives.base",
+            "primitives.arm_kinematics"),
     "planner": ("spec", "proofs", "primitives"),
     "campaigns": ("spec", "proofs", "planner"),
     "reports": ("spec", "planner"),
@@ -55,8 +57,6 @@ EXCEPTIONS: dict[tuple[str, str], str] = {
     ("sim.run_media", "backends"): "issue 17's run pictures read the SimMission they draw; "
                                    "they belong in backends/ (moved at integration)",
     ("sim.run_media", "primitives.navigation"): "the map picture of the run (issue 17's file)",
-    ("sim.vision_bench_views", "primitives.perception"): "labelled views for the vision "
-                                                     "benchmark solve the arm with SEARCH's code",
     ("sim.vision_bench_views", "primitives.vision"): "the vision benchmark's view type",
 }
 
@@ -136,6 +136,7 @@ def test_every_exception_is_still_needed() -> None:
     ("proofs", "from planner.executor import Executor", "proofs only spec"),
     ("primitives", "import sim.world", "primitives only spec"),
     ("sim", "from primitives.navigation.move_to import MoveTo", "sim: robot interface, map"),
+    ("sim", "from primitives.perception.arm_sweep import ArmMove", "sim: kinematics, not SEARCH"),
     ("sim", "from planner.registry import Registry", "sim never the planner"),
     ("planner", "from sim.world import World", "planner never sim"),
     ("planner", "from backends.abstract_run import run_abstract", "planner never backends"),

@@ -1,11 +1,22 @@
-"""Arm kinematics on the robot's description: tool poses, Jacobians, damped least squares IK.
+"""Arm kinematics on the robot's description: forward kinematics, Jacobians, inverse kinematics.
 
-Everything here is computed from :class:`primitives.robot.RobotDescription` alone (the URDF of
-a real robot would give the same numbers), so PICK_OUT and RELEASE can plan hand motions without
-touching a simulator. Poses are in the *base frame* (x forward, y left, z up); a hand pose is the
-tool point (the grasp centre between the pads, ``description.tool_offset`` in the last link) and
-the last link's rotation, whose columns are the hand axes: x = approach direction, y = the
-direction the fingers close along (thumb side to finger side), z = the hand's "up".
+The one place the arm's chain is computed, for every primitive that moves or looks with the
+arm (SEARCH's sweep, APPROACH's servo, PICK_OUT, PICK_UP, PLACE, RELEASE) and for the
+simulator's vision-benchmark views. Everything here is computed from
+:class:`primitives.robot.RobotDescription` alone (the URDF of a real robot would give the same
+numbers), so primitives plan arm motions without touching a simulator. Poses are in the *base
+frame* (x forward, y left, z up); a hand pose is the tool point (the grasp centre between the
+pads, ``description.tool_offset`` in the last link) and the last link's rotation, whose columns
+are the hand axes: x = approach direction, y = the direction the fingers close along (thumb
+side to finger side), z = the hand's "up".
+
+- :func:`forward_kinematics` (the last link's pose) and :func:`tool_pose` (the tool point) are
+  one chain, :func:`_chain`; :func:`jacobian` is its geometric Jacobian.
+- Two inverse kinematics solvers of that chain. :func:`solve_point` is closed-form for the
+  lift / shoulder yaw / three pitch / wrist roll arm (:class:`ArmGeometry`): a point on the
+  last link's x axis (the camera or the tool) at a given pitch and roll, every solution checked
+  against :func:`forward_kinematics`. :func:`solve_ik` is damped least squares toward a full
+  hand pose, with a null-space posture, for any chain.
 
 Example::
 
@@ -28,14 +39,17 @@ import numpy.typing as npt
 from primitives.robot import RobotDescription
 
 __all__ = [
+    "ArmGeometry",
     "HandPose",
     "IkSolution",
     "clip_to_limits",
+    "forward_kinematics",
     "hand_frame",
     "interpolate",
     "jacobian",
     "rotation_error",
     "solve_ik",
+    "solve_point",
     "tool_pose",
 ]
 
@@ -162,6 +176,19 @@ def _chain(desc: RobotDescription, q: Sequence[float]) -> tuple[list[Vec], list[
     return axes, origins, pos, rot
 
 
+def forward_kinematics(description: RobotDescription, q: Sequence[float]) -> tuple[Vec, Vec]:
+    """Position and rotation matrix of the last arm link in the base frame for joint values ``q``.
+
+    The tool point is ``pos + rot @ description.tool_offset``; the wrist force-torque sensor's
+    frame (:class:`~primitives.robot.Wrench`) is this link's.
+
+    Raises:
+        ValueError: if ``q`` does not have one value per arm joint.
+    """
+    _, _, pos, rot = _chain(description, q)
+    return np.array(pos), np.array(rot)  # the caller's own arrays (_chain may share constants)
+
+
 def tool_pose(desc: RobotDescription, q: Sequence[float]) -> HandPose:
     """The tool point and hand rotation for joint values ``q``."""
     _, _, pos, rot = _chain(desc, q)
@@ -277,3 +304,118 @@ def interpolate(a: HandPose, b: HandPose, s: float) -> HandPose:
             axis = axis / norm
         rot = a.r @ _axis_rotation(axis, s * angle)
     return HandPose.of(a.p + s * (b.p - a.p), rot)
+
+
+# ------------------------------------------------------------ closed form
+
+_KINDS = (("slide", (0, 0, 1)), ("hinge", (0, 0, 1)), ("hinge", (0, 1, 0)), ("hinge", (0, 1, 0)),
+          ("hinge", (0, 1, 0)), ("hinge", (1, 0, 0)))
+
+
+@dataclass(frozen=True, slots=True)
+class ArmGeometry:
+    """The numbers of the lift / yaw / pitch-pitch-pitch / roll chain the closed form needs.
+
+    ``shoulder_xy`` is the shoulder yaw axis in the base frame; ``shoulder_z0`` the height of
+    the first pitch joint at lift 0; ``l1``, ``l2`` the upper arm and forearm; ``wrist`` the
+    wrist pitch joint to the last link's origin; ``lower``/``upper`` the joint limits.
+    """
+
+    description: RobotDescription
+    shoulder_xy: tuple[float, float]
+    shoulder_z0: float
+    radial0: float
+    l1: float
+    l2: float
+    wrist: float
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+
+    @staticmethod
+    def from_description(desc: RobotDescription) -> ArmGeometry:
+        """Raises ``ValueError`` if the arm is not the chain this closed form is for."""
+        arm = desc.arm
+        if len(arm) != 6 or any((j.kind, tuple(j.axis)) != k for j, k in zip(arm, _KINDS)):
+            raise ValueError("arm_kinematics: expected a lift, shoulder yaw, three pitch joints "
+                             "and a wrist roll (slide z, hinge z, hinge y x3, hinge x)")
+        for j in arm[3:]:
+            if abs(j.origin[1]) > 1e-12 or abs(j.origin[2]) > 1e-12:
+                raise ValueError(f"arm_kinematics: joint {j.name} origin must lie on the link "
+                                 "x axis")
+        if abs(arm[2].origin[1]) > 1e-12 or abs(arm[1].origin[0]) > 1e-12 \
+                or abs(arm[1].origin[1]) > 1e-12:
+            raise ValueError("arm_kinematics: the shoulder pitch must sit on the shoulder yaw axis")
+        lift, yaw, pitch = arm[0].origin, arm[1].origin, arm[2].origin
+        return ArmGeometry(desc, (lift[0], lift[1]), lift[2] + yaw[2] + pitch[2], pitch[0],
+                           arm[3].origin[0], arm[4].origin[0], arm[5].origin[0],
+                           tuple(j.lower for j in arm), tuple(j.upper for j in arm))
+
+
+def _two_link(g: ArmGeometry, rho: float, dz: float, elbow_up: bool
+              ) -> tuple[float, float] | None:
+    """Shoulder and elbow pitch (down-positive) putting the wrist pitch joint at (rho, dz)."""
+    r2 = rho * rho + dz * dz
+    c = (r2 - g.l1 ** 2 - g.l2 ** 2) / (2.0 * g.l1 * g.l2)
+    if abs(c) > 0.9995:
+        return None
+    b2 = -math.acos(c) if elbow_up else math.acos(c)  # up-positive elbow bend
+    b1 = math.atan2(dz, rho) - math.atan2(g.l2 * math.sin(b2), g.l1 + g.l2 * math.cos(b2))
+    return -b1, -b2
+
+
+def _margin(g: ArmGeometry, q: Sequence[float]) -> float:
+    return min(min(v - lo, hi - v) for v, lo, hi in zip(q, g.lower, g.upper))
+
+
+def solve_point(g: ArmGeometry, point_base: Sequence[float] | Vec, offset_x: float,
+                pitch: float = 0.0, roll: float = 0.0,
+                prefer: Sequence[float] | Vec | None = None,
+                min_margin: float = 0.03) -> tuple[float, ...] | None:
+    """Joint values putting the point ``offset_x`` along the last link's x axis (the camera or
+    the tool) at ``point_base`` (base frame), the hand pitched ``pitch`` rad down and rolled
+    ``roll``; the hand's heading is then the direction from the shoulder axis to the point.
+
+    Returns ``None`` when no solution is inside the joint limits by ``min_margin``. With
+    ``prefer`` (usually the current joints) its lift is kept if that works, and the solution
+    nearest to it is chosen; otherwise the one with the largest limit margin.
+    """
+    px, py, pz = (float(v) for v in point_base)
+    dx, dy = px - g.shoulder_xy[0], py - g.shoulder_xy[1]
+    radius = math.hypot(dx, dy)
+    reach = g.wrist + offset_x
+    rho = radius - reach * math.cos(pitch) - g.radial0
+    if radius < 1e-6:
+        return None
+    yaw = math.atan2(dy, dx)
+    wz = pz + reach * math.sin(pitch)
+    lo, hi = g.lower[0], g.upper[0]
+    lifts = [float(v) for v in np.linspace(lo, hi, 35)]
+    if prefer is not None:
+        lifts.insert(0, min(hi, max(lo, float(prefer[0]))))
+    best: tuple[float, ...] | None = None
+    best_key = -math.inf
+    for k, lift in enumerate(lifts):
+        for up in (True, False):
+            sol = _two_link(g, rho, wz - (g.shoulder_z0 + lift), up)
+            if sol is None:
+                continue
+            q = (lift, yaw, sol[0], sol[1], pitch - sol[0] - sol[1], roll)
+            m = _margin(g, q)
+            if m < min_margin:
+                continue
+            if prefer is not None:
+                key = -float(np.abs(np.subtract(q, prefer)).sum())
+                if k == 0 and m >= 0.2:
+                    key += 100.0  # keep the lift: smooth sweeps and servo steps
+            else:
+                key = m
+            if key > best_key:
+                best, best_key = q, key
+    if best is None:
+        return None
+    pos, rot = forward_kinematics(g.description, best)
+    got = pos + rot @ np.array([offset_x, 0.0, 0.0])
+    if float(np.linalg.norm(got - np.array([px, py, pz]))) > 1e-6:  # pragma: no cover
+        raise AssertionError("arm_kinematics: closed form disagrees with forward kinematics: "
+                             f"{got}")
+    return best
