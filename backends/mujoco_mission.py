@@ -11,7 +11,9 @@ is which, and which variable is read how, is the binding's.
 
 Each is wrapped in :class:`~sim.injection.Injected` (forced outcomes from the fault plan) and
 measured: the true base pose, arm and finger joints at its start and end, so every Fail's
-restore error is on record (:class:`StepMeasure`). ``primitives`` is a plain dict: the
+restore error is on record (:class:`StepMeasure`). After every Give up, forced or the
+primitive's own, and after a primitive that raised, the backend stops all motion
+(:meth:`SimMission.stop_motion`): a user's plug-in may not stop the base itself. ``primitives`` is a plain dict: the
 planner's ``Registry`` is made by the caller.
 
 :meth:`SimMission.abstract` is the monitor's view: every physical variable through its
@@ -42,6 +44,7 @@ from sim.mujoco_robot import MujocoRobot
 from sim.robot_model import ARM_JOINTS, HAND_JOINTS
 from sim.run_recording import RecordingRobot
 from sim.world import World
+from spec.model import Outcome
 
 __all__ = ["PLAYBACK", "RECORD_EVERY", "VIDEO_SIZE", "RestoreTolerance", "SearchLook",
            "SimMission", "StepMeasure"]
@@ -138,7 +141,13 @@ class _Measured:
         before, t0, w0 = _Snapshot(o.robot), o.robot.time, time.perf_counter()
         label = f"{call.primitive}({call.param})" if call.param else call.primitive
         o.say(f"[{t0:7.1f} s] row {call.row:2d} {label} ...")
-        result = self.inner.run(call)
+        try:
+            result = self.inner.run(call)
+        except BaseException:
+            o.stop_motion()  # a broken primitive: all motion stops, the error goes on
+            raise
+        if result.outcome is Outcome.GIVEUP:
+            o.stop_motion()  # whatever primitive ran (a plug-in may not stop the base)
         after = _Snapshot(o.robot)
         m = o.measure(len(o.measures), call, result, before, after, t0, time.perf_counter() - w0)
         o.measures.append(m)
@@ -184,7 +193,7 @@ class SimMission:
                 if r.builtin is not None:
                     fail_knowledge.update(BUILTINS[r.builtin].fail_knowledge)
             self.primitives[name] = _Measured(self, Injected(
-                _chooser(name, makers), self.injector, fail_knowledge, stop=self._stop),
+                _chooser(name, makers), self.injector, fail_knowledge),
                 bound.binding.knowledge_for(name))
 
     def _maker(self, r: Resolved) -> Callable[[Call], ActionPrimitive]:
@@ -226,7 +235,9 @@ class SimMission:
         self.io.close()
         self.robot.close()
 
-    def _stop(self) -> None:
+    def stop_motion(self) -> None:
+        """All motion stops (the seed's Give up): the base's velocity command is zeroed. The
+        arm and the fingers are position-controlled, so they already hold where they are."""
         self.robot.set_base_twist(0.0, 0.0, 0.0)
 
     # ------------------------------------------------------------ measuring

@@ -12,7 +12,9 @@ back, with real physics. A forced Give up stops it where it is. Two kinds of pla
   before that, just then (the Success is not reported; the primitive restores instead).
 
 :class:`Injector` holds the plan's progress for one run (not module state); :class:`Injected`
-is the :class:`~primitives.base.ActionPrimitive` that wraps a chosen inner primitive.
+is the :class:`~primitives.base.ActionPrimitive` that wraps a chosen inner primitive. Stopping
+all motion after a Give up (forced or not) is the backend's duty, not the wrapper's: see
+``backends.mujoco_mission``.
 """
 
 from __future__ import annotations
@@ -112,12 +114,10 @@ class Injected(ActionPrimitive):
     decided has not located anything: ``{"located": False}``)."""
 
     def __init__(self, choose: Callable[[Call], ActionPrimitive], injector: Injector,
-                 fail_knowledge: Mapping[str, Value] | None = None,
-                 stop: Callable[[], None] | None = None) -> None:
+                 fail_knowledge: Mapping[str, Value] | None = None) -> None:
         self._choose = choose
         self._injector = injector
         self._fail_knowledge = dict(fail_knowledge or {})
-        self._stop = stop
         self.inner: ActionPrimitive | None = None
         self._force: _Force | None = None
         self._forced: ForcedKind | None = None
@@ -149,10 +149,10 @@ class Injected(ActionPrimitive):
         return Status.FAIL if self._forced == "fail" else Status.GIVEUP
 
     def terminate(self, outcome: Outcome) -> None:
+        # A forced Give up ends the inner primitive's run like its own would: its terminate
+        # stops what it drives; the backend stops the base after every Give up whatever ran.
         if self.inner is not None:  # None: choosing the primitive itself failed
             self.inner.terminate(outcome)
-        if self._forced == "giveup" and self._stop is not None:  # a forced Give up: all
-            self._stop()                                           # motion stops
 
     def restore(self) -> Status | None:
         assert self.inner is not None

@@ -189,26 +189,25 @@ def test_a_hook_that_raises_still_stops_all_motion() -> None:
     assert p.calls == ["terminate:giveup"]  # motion stopped; nothing learned from a crash
 
 
-@pytest.mark.parametrize(("forced", "ending", "stopped"), [
-    ("giveup", Outcome.GIVEUP, 1), ("fail", Outcome.FAIL, 0)])
+@pytest.mark.parametrize(("forced", "ending", "restored"), [
+    ("giveup", Outcome.GIVEUP, False), ("fail", Outcome.FAIL, True)])
 def test_a_forced_ending_reaches_the_inner_primitives_terminate(
-        forced: str, ending: Outcome, stopped: int) -> None:
+        forced: str, ending: Outcome, restored: bool) -> None:
+    # Stopping the base after the Give up is the backend's (tests/sim/test_give_up_stops.py).
     from sim.injection import ForcedPattern, Injected, Injector
 
     clock = [0.0]
     inner = Recording([Status.RUNNING])
-    stops: list[float] = []
 
     def step_clock() -> float:
         clock[0] += 0.1
         return clock[0]
 
     injector = Injector(step_clock, pattern=ForcedPattern((forced,), after=0.5))  # type: ignore
-    wrapped = Injected(lambda _: inner, injector, stop=lambda: stops.append(clock[0]))
-    r = wrapped.run(CALL)
-    assert r.outcome is ending and "forced" in r.message
+    r = Injected(lambda _: inner, injector).run(CALL)
+    assert r.outcome is ending and "forced" in r.message and r.restored is restored
     assert inner.calls[-2:] == [f"terminate:{ending.value}", "learned"]
-    assert len(stops) == stopped  # a forced Give up stops all motion, a forced Fail restores
+    assert ("restore" in inner.calls) is restored  # a forced Fail restores, a Give up does not
 
 
 def test_a_wrapper_whose_choice_fails_still_reports_the_real_error() -> None:
