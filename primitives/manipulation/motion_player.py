@@ -63,7 +63,9 @@ HOLD_YAW_RATE = 0.3
 
 @dataclass(frozen=True, slots=True)
 class BookEstimate:
-    """Where the book is, as SEARCH/APPROACH estimated it, in the base frame at pre-grasp.
+    """Where the book is, as SEARCH/APPROACH estimated it, in the base frame at pre-grasp: what
+    the hand's motions need of it (SEARCH's own find, with its score and the shelf face, is
+    :class:`~primitives.perception.search.FoundBook`).
 
     ``spine`` is the centre of the spine face (m), ``normal_yaw`` the direction of the spine's
     outward normal (toward the robot, rad), ``thickness`` and ``height`` come from the catalogue,

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from primitives.base import ActionPrimitive, Call, Status
 from primitives.perception.arm_sweep import ArmGeometry, ArmMove, camera_in_base, solve_point
-from primitives.perception.search import BookEstimate, return_arm, to_bgr
+from primitives.perception.search import FoundBook, return_arm, to_bgr
 from primitives.perception.shelf_frame import (
     RectifiedView,
     ShelfFace,
@@ -126,7 +126,7 @@ class Approach(ActionPrimitive):
 
     def __init__(self, robot: Robot, shelf: Shelf, template_rgb: Image,
                  spine_size_m: tuple[float, float],
-                 estimate: Callable[[], BookEstimate | None],
+                 estimate: Callable[[], FoundBook | None],
                  config: ApproachConfig | None = None,
                  matcher_config: MatcherConfig = HAND_CAMERA_CONFIG) -> None:
         self.robot = robot
@@ -290,7 +290,7 @@ class Approach(ActionPrimitive):
         prior = face_from_map(self.shelf, self.robot.odometry())
         return fit_shelf_face(self.robot.range_scan(), prior)
 
-    def _aligned_pose(self, est: BookEstimate) -> Pose2D:
+    def _aligned_pose(self, est: FoundBook) -> Pose2D:
         """The world pose (in odometry's frame) with the shoulder on the spine's normal, at the
         stand's distance from the face, heading into the shelf."""
         face = self._measure_face()

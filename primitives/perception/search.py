@@ -58,7 +58,7 @@ from primitives.world_map import Pose2D, Shelf
 from spec.expr import Value
 
 __all__ = [
-    "BookEstimate",
+    "FoundBook",
     "Search",
     "SearchConfig",
     "SweepStop",
@@ -96,9 +96,10 @@ class SweepStop:
 
 
 @dataclass(frozen=True, slots=True)
-class BookEstimate:
+class FoundBook:
     """Where SEARCH saw the book: the spine centre, in the world (through odometry) and in the
-    base frame at the time; the measured shelf face; the best verified score."""
+    base frame at the time; the measured shelf face; the best verified score. (What a grasp
+    needs of the book is :class:`~primitives.manipulation.motion_player.BookEstimate`.)"""
 
     shelf: str
     position_world: Vec3
@@ -198,7 +199,7 @@ class Search(ActionPrimitive):
     """SEARCH(TARGET) on ``shelf`` for the spine in ``template_rgb`` of size ``spine_size_m``
     (width, height in metres) — see the module docstring.
 
-    After :meth:`run`, :attr:`estimate` holds the :class:`BookEstimate` (None after a Fail),
+    After :meth:`run`, :attr:`estimate` holds the :class:`FoundBook` (None after a Fail),
     :attr:`result` the sweep's :class:`~primitives.vision.search_scan.SearchResult` and
     :attr:`detections` every frame's answer; with ``config.keep_views`` :attr:`views` holds
     the rectified BGR frame each detection's box refers to. ``learned()`` reports ``located``.
@@ -217,7 +218,7 @@ class Search(ActionPrimitive):
         self.config = config if config is not None else SearchConfig()
         self.matcher = Matcher(to_bgr(template_rgb), self.spine_size_m, matcher_config)
         self.geometry = ArmGeometry.from_description(robot.description)
-        self.estimate: BookEstimate | None = None
+        self.estimate: FoundBook | None = None
         self.result: SearchResult | None = None
         self.detections: list[Detection] = []
         self.views: list[Image] = []
@@ -353,7 +354,7 @@ class Search(ActionPrimitive):
         normal_yaw = pose.yaw + math.atan2(self.face.normal[1], self.face.normal[0])
         n_best = sum(1 for x in res.sightings if math.dist(x.position_world, res.position_world)
                      <= self.config.rule.cluster_radius_m)
-        self.estimate = BookEstimate(self.shelf.name, res.position_world, base,
+        self.estimate = FoundBook(self.shelf.name, res.position_world, base,
                                      math.atan2(math.sin(normal_yaw), math.cos(normal_yaw)),
                                      self.face, pose, res.best.detection.score, n_best)
         self._message = f"found on {self.shelf.name} (score {res.best.detection.score:.3f})"

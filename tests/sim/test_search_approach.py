@@ -19,7 +19,7 @@ import pytest
 
 from primitives.base import Call
 from primitives.perception.approach import Approach, ApproachConfig
-from primitives.perception.search import BookEstimate, Search
+from primitives.perception.search import FoundBook, Search
 from primitives.world_map import Pose2D, Shelf
 from sim.appearance import Calibration
 from sim.arm_pose import place_base
@@ -131,7 +131,7 @@ def test_search_then_approach_from_an_off_stop(office: World, off: tuple[float, 
 
 
 def _approach_from(robot: MujocoRobot, stop: Shelf, off: tuple[float, float, float],
-                   entry: CatalogueEntry, estimate: BookEstimate | None
+                   entry: CatalogueEntry, estimate: FoundBook | None
                    ) -> tuple[npt.NDArray[np.float64], float]:
     """APPROACH (asserted Success) from ``off`` the stop, with SEARCH's ``estimate``: the tool's
     true offset from the pre-grasp point, and the hand's angle (degrees) off the spine's normal."""
@@ -169,7 +169,7 @@ def test_approach_with_the_camera_model_wrong(office: World) -> None:
     assert ground_truth(robot)["near"] is True
 
 
-def _found(robot: MujocoRobot, office: World) -> tuple[Shelf, CatalogueEntry, BookEstimate]:
+def _found(robot: MujocoRobot, office: World) -> tuple[Shelf, CatalogueEntry, FoundBook]:
     entry = target_entry(office)
     shelf = next(s for s in known_map(office).shelves if s.name == office.target_shelf())
     _stand_off(robot, shelf, (0.02, -0.03, 3.0))
