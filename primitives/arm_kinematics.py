@@ -195,10 +195,11 @@ def tool_pose(desc: RobotDescription, q: Sequence[float]) -> HandPose:
     return HandPose.of(pos + rot @ _joints(desc)[1], rot)
 
 
-def _jacobian_of(desc: RobotDescription,
-                 chain: tuple[list[Vec], list[Vec], Vec, Vec]) -> Vec:
+def _jacobian_of(desc: RobotDescription, chain: tuple[list[Vec], list[Vec], Vec, Vec],
+                 offset: Vec | None = None) -> Vec:
+    """The Jacobian of the point ``offset`` of the last link (default: the tool point)."""
     axes, origins, pos, rot = chain
-    tool = pos + rot @ _joints(desc)[1]
+    tool = pos + rot @ (_joints(desc)[1] if offset is None else offset)
     jac = np.zeros((6, len(desc.arm)))
     for i, joint in enumerate(desc.arm):
         if joint.kind == "slide":
@@ -234,8 +235,11 @@ def solve_ik(desc: RobotDescription, goal: HandPose, seed: Sequence[float], *,
              settle_posture: bool = True,
              orientation_weight: float = 0.3, damping: float = 1e-3, max_iterations: int = 200,
              position_tolerance: float = 2e-4, rotation_tolerance: float = 2e-3,
-             step: float = 0.7) -> IkSolution:
+             step: float = 0.7, point: Sequence[float] | None = None) -> IkSolution:
     """Damped least squares from ``seed`` toward ``goal``, joint limits respected.
+
+    ``goal.position`` is where the tool point goes, or with ``point`` where that point of the
+    last link goes (``description.hand_camera_offset``: the hand camera); errors are of it.
 
     ``orientation_weight`` scales rotation errors (rad) against position errors (m): 0.3 says a
     radian matters like 30 cm. The arm is redundant in its vertical plane (the lift against the
@@ -243,8 +247,9 @@ def solve_ik(desc: RobotDescription, goal: HandPose, seed: Sequence[float], *,
     ``posture_gain`` of the way toward it (per joint scaled by ``posture_weights``) inside the
     Jacobian's null space (until it settles, or with ``settle_posture=False`` only until the
     pose is reached: a path solved waypoint by waypoint then drifts toward the posture a little
-    at each); a final polish without it removes what the damping leaked into the tool pose. The solution is the last iterate whether or not it converged; check
-    ``converged`` (a goal out of reach leaves it False, never raises).
+    at each); a final polish without it removes what the damping leaked into the tool pose.
+    The solution is the last iterate whether or not it converged; check ``converged`` (a goal
+    out of reach leaves it False, never raises).
 
     Raises:
         ValueError: ``seed`` (or ``posture``) has the wrong length.
@@ -259,12 +264,13 @@ def solve_ik(desc: RobotDescription, goal: HandPose, seed: Sequence[float], *,
     hi = np.array([j.upper for j in desc.arm])
     w = np.array([1.0, 1.0, 1.0, orientation_weight, orientation_weight, orientation_weight])
     goal_p, goal_r = goal.p, goal.r
+    offset = _joints(desc)[1] if point is None else np.asarray(point, dtype=float)
     total = 0
     ep = er = math.inf
     for phase_posture in ((True, False) if pref is not None else (False,)):
         for _ in range(max_iterations):
             chain = _chain(desc, q.tolist())
-            e_p = goal_p - (chain[2] + chain[3] @ _joints(desc)[1])
+            e_p = goal_p - (chain[2] + chain[3] @ offset)
             e_r = rotation_error(chain[3], goal_r)
             ep, er = float(np.linalg.norm(e_p)), float(np.linalg.norm(e_r))
             pull = (posture_gain * pw * (pref - q)) if (phase_posture and pref is not None) \
@@ -273,16 +279,16 @@ def solve_ik(desc: RobotDescription, goal: HandPose, seed: Sequence[float], *,
                     pull is None or not settle_posture or float(np.max(np.abs(pull))) < 1e-4):
                 break
             total += 1
-            jac = _jacobian_of(desc, chain) * w[:, None]
+            jac = _jacobian_of(desc, chain, offset) * w[:, None]
             err = np.concatenate([e_p, e_r]) * w
             pinv = jac.T @ np.linalg.inv(jac @ jac.T + damping * np.eye(6))
             dq = pinv @ err
             if pull is not None:
                 dq = dq + (np.eye(n) - pinv @ jac) @ pull
             q = np.clip(q + step * dq, lo, hi)
-    pose = tool_pose(desc, q.tolist())
-    ep = float(np.linalg.norm(goal_p - pose.p))
-    er = float(np.linalg.norm(rotation_error(pose.r, goal_r)))
+    _, _, pos, rot = _chain(desc, q.tolist())
+    ep = float(np.linalg.norm(goal_p - (pos + rot @ offset)))
+    er = float(np.linalg.norm(rotation_error(rot, goal_r)))
     ok = ep < 5 * position_tolerance and er < 5 * rotation_tolerance
     return IkSolution(tuple(float(v) for v in q), ep, er, total, ok)
 

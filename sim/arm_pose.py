@@ -1,8 +1,8 @@
 """Simulator-side arm posing for snapshots and tests: put the hand camera where you want it.
 
-Damped least-squares inverse kinematics on a scratch copy of the state (the robot's own
-``MjData`` is not touched), then the joints are written into the robot and held by their
-actuators. This is a *test and viewing* tool that teleports the robot; primitives move the arm
+The arm's own inverse kinematics (:mod:`primitives.arm_kinematics`, from the robot's
+description; a test holds the description to MuJoCo's model to 1e-9 m) toward a world-frame
+camera pose, then the joints are written into the robot and held by their actuators. This is a *test and viewing* tool that teleports the robot; primitives move the arm
 through ``set_arm_targets`` and do their own kinematics from ``RobotDescription``.
 """
 
@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from primitives.arm_kinematics import HandPose, solve_ik
 from primitives.world_map import Pose2D
 from sim.mujoco_robot import MujocoRobot
 from sim.robot_model import ARM_JOINTS, HAND_CAMERA
@@ -52,34 +53,24 @@ def face_book(robot: MujocoRobot, book_id: str, base_distance: float) -> Pose2D:
 def solve_hand_pose(robot: MujocoRobot, cam_pos: Vec, cam_rot: Vec,
                     iterations: int = 300) -> Vec:
     """Arm joint values putting the hand camera at ``cam_pos`` with hand axes ``cam_rot``
-    (columns: hand x = viewing direction, y, z = image up), as far as the arm reaches."""
-    m = robot.model
-    d = mujoco.MjData(m)
-    d.qpos[:] = robot.data.qpos
-    q_adr = np.array([m.joint(n).qposadr[0] for n in ARM_JOINTS])
-    v_adr = np.array([m.joint(n).dofadr[0] for n in ARM_JOINTS])
-    lo, hi = m.jnt_range[[m.joint(n).id for n in ARM_JOINTS]].T
-    hand = m.body("link_wrist_roll").id
+    (columns: hand x = viewing direction, y, z = image up), both in the world frame, as far as
+    the arm reaches: the description's damped least squares
+    (:func:`primitives.arm_kinematics.solve_ik`, no weighting of rotation against position)
+    in the frame of the base's true pose."""
+    desc = robot.description
+    pose = robot.true_pose()
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    base_from_world = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+    goal = HandPose.of(base_from_world @ (np.asarray(cam_pos) - np.array([pose.x, pose.y, 0.0])),
+                       base_from_world @ np.asarray(cam_rot))
     # Start from an elbow-up pose with the shoulder at the camera's height: DLS from the
     # stowed pose can stall in the folded configuration.
-    shoulder_z = sum(j.origin[2] for j in robot.description.arm[:3])
-    d.qpos[q_adr] = np.clip([cam_pos[2] - shoulder_z, 0.0, -0.7, 1.4, -0.7, 0.0], lo, hi)
-    jacp, jacr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
-    for _ in range(iterations):
-        mujoco.mj_kinematics(m, d)
-        rot = d.xmat[hand].reshape(3, 3)
-        point = d.xpos[hand] + rot @ np.asarray(HAND_CAMERA)
-        err_p = cam_pos - point
-        err_r = 0.5 * sum(np.cross(rot[:, i], cam_rot[:, i]) for i in range(3))
-        if np.linalg.norm(err_p) < 1e-4 and np.linalg.norm(err_r) < 1e-3:
-            break
-        mujoco.mj_comPos(m, d)
-        mujoco.mj_jac(m, d, jacp, jacr, point, hand)
-        jac = np.vstack([jacp[:, v_adr], jacr[:, v_adr]])
-        err = np.concatenate([err_p, err_r])
-        dq = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * np.eye(6), err)
-        d.qpos[q_adr] = np.clip(d.qpos[q_adr] + 0.5 * dq, lo, hi)
-    out: Vec = np.array(d.qpos[q_adr], dtype=float)
+    shoulder_z = sum(j.origin[2] for j in desc.arm[:3])
+    seed = (float(cam_pos[2]) - shoulder_z, 0.0, -0.7, 1.4, -0.7, 0.0)
+    sol = solve_ik(desc, goal, seed, point=desc.hand_camera_offset, orientation_weight=1.0,
+                   damping=1e-4, max_iterations=iterations, position_tolerance=1e-4,
+                   rotation_tolerance=1e-3, step=0.5)
+    out: Vec = np.array(sol.q, dtype=float)
     return out
 
 

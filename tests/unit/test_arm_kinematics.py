@@ -126,3 +126,22 @@ def test_damped_least_squares_refines_a_closed_form_seed() -> None:
     assert np.allclose(got.p, ahead.p, atol=1e-3)
     far = HandPose.of((2.5, 0.0, 0.8), hand_frame(0.0))
     assert not solve_ik(DESCRIPTION, far, seed).converged  # out of reach: not converged
+
+
+def test_damped_least_squares_places_another_point_of_the_hand() -> None:
+    # ``point`` puts the hand camera (not the tool) at the goal: how sim.arm_pose poses it.
+    geom = ArmGeometry.from_description(DESCRIPTION)
+    cam = np.array(DESCRIPTION.hand_camera_offset)
+    q = solve_point(geom, (0.7, 0.1, 0.9), float(cam[0]))
+    assert q is not None
+    pos, rot = forward_kinematics(DESCRIPTION, q)
+    goal = HandPose.of(pos + rot @ cam, rot)
+    seed = (0.5, 0.0, -0.7, 1.4, -0.7, 0.0)
+    sol = solve_ik(DESCRIPTION, goal, seed, point=DESCRIPTION.hand_camera_offset,
+                   orientation_weight=1.0)
+    assert sol.converged
+    p2, r2 = forward_kinematics(DESCRIPTION, sol.q)
+    assert np.allclose(p2 + r2 @ cam, goal.p, atol=1e-3)
+    tool = solve_ik(DESCRIPTION, goal, seed, orientation_weight=1.0)  # control: the tool there
+    p3, r3 = forward_kinematics(DESCRIPTION, tool.q)
+    assert np.linalg.norm(p3 + r3 @ cam - goal.p) > 0.05  # the camera 7 cm behind it
