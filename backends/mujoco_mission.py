@@ -13,8 +13,8 @@ Each is wrapped in :class:`~sim.injection.Injected` (forced outcomes from the fa
 measured: the true base pose, arm and finger joints at its start and end, so every Fail's
 restore error is on record (:class:`StepMeasure`). After every Give up, forced or the
 primitive's own, and after a primitive that raised, the backend stops all motion
-(:meth:`SimMission.stop_motion`): a user's plug-in may not stop the base itself. ``primitives`` is a plain dict: the
-planner's ``Registry`` is made by the caller.
+(:meth:`SimMission.stop_motion`): a user's plug-in may not stop the base itself.
+``primitives`` is a plain dict: the planner's ``Registry`` is made by the caller.
 
 :meth:`SimMission.abstract` is the monitor's view: every physical variable through its
 binding predicate (:mod:`backends.world_predicates`), from ground truth; :meth:`SimMission.done`
