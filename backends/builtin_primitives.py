@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 from primitives.base import ActionPrimitive, Call
+from primitives.manipulation.approach import Approach, ApproachConfig
 from primitives.manipulation.base_square import SpineInWorld
 from primitives.manipulation.motion_player import BookEstimate
 from primitives.manipulation.pick_out import PickOut, estimate_ahead
@@ -59,7 +60,6 @@ from primitives.navigation.move_targets import MoveTargets
 from primitives.navigation.move_to import MoveTo
 from primitives.navigation.pass_door import DoorPassage, PassDoor
 from primitives.navigation.rgvg import build_rgvg
-from primitives.perception.approach import Approach, ApproachConfig
 from primitives.perception.search import Search, SearchConfig
 from primitives.robot import Robot
 from primitives.world_map import Pose2D, Shelf, WorldMap

@@ -18,7 +18,7 @@ import numpy.typing as npt
 import pytest
 
 from primitives.base import Call
-from primitives.perception.approach import Approach, ApproachConfig
+from primitives.manipulation.approach import Approach, ApproachConfig
 from primitives.perception.search import FoundBook, Search
 from primitives.world_map import Pose2D, Shelf
 from sim.appearance import Calibration

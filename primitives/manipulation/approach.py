@@ -1,5 +1,9 @@
 """APPROACH(TARGET): visual servo of the hand to the pre-grasp pose in front of the spine.
 
+A motion (it moves the base and the arm to where PICK_OUT starts), so it lives with the
+motions; what it sees with is SEARCH's: the shelf face (:mod:`primitives.perception.shelf_frame`)
+and the matcher (:mod:`primitives.vision`).
+
 The base never stops exactly where planned, and SEARCH's estimate of the book is only as
 good as the odometry and the depth it was measured at. APPROACH corrects on what the hand
 camera sees, relative to the camera, until the error is under tolerance:
@@ -32,8 +36,9 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from primitives.arm_kinematics import ArmGeometry, solve_point
 from primitives.base import ActionPrimitive, Call, Status
-from primitives.perception.arm_sweep import ArmGeometry, ArmMove, camera_in_base, solve_point
+from primitives.perception.arm_sweep import ArmMove, camera_in_base
 from primitives.perception.search import FoundBook, return_arm, to_bgr
 from primitives.perception.shelf_frame import (
     RectifiedView,
