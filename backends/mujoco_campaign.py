@@ -7,6 +7,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from backends.binding import Binding
 from campaigns.calibration import estimate_rates, predicted_goal_rate
@@ -26,6 +27,9 @@ from planner.verification import Verification
 from sim.campaign_faults import CampaignFaultRanges, draw_run, fault_item_json, faults_of
 from sim.world import World
 from spec.model import Mission
+
+if TYPE_CHECKING:
+    from backends.mujoco_mission import StepMeasure
 
 __all__ = ["SimCampaignRun", "replay_run", "run_sim_campaign"]
 
@@ -81,7 +85,15 @@ class SimCampaignRun:
         return WorldRun(index, seed, r.status.value, reason, run.conformance.ok, run.delivered,
                         r.steps, run.sim_seconds, time.perf_counter() - t0,
                         tuple(fault_item_json(x) for x in items), keep, outcomes, restores,
-                        world.name, check, sum(m.self_contacts for m in run.measures))
+                        world.name, check, sum(m.self_contacts for m in run.measures),
+                        _dynamics(run.measures))
+
+
+def _dynamics(measures: tuple[StepMeasure, ...]) -> tuple[float, float, float]:
+    """The run's fastest lift and largest base accelerations (without / with a payload)."""
+    return (max((m.peak_lift_speed for m in measures), default=0.0),
+            max((m.peak_base_accel for m in measures), default=0.0),
+            max((m.peak_base_accel_loaded for m in measures), default=0.0))
 
 
 def _ranges(ranges: CampaignFaultRanges | None, binding: Binding | None) -> CampaignFaultRanges:

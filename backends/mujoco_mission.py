@@ -34,6 +34,7 @@ from primitives.base import ActionPrimitive, Call, PrimitiveResult
 from primitives.navigation.move_params import MoveReport
 from primitives.navigation.move_to import MoveTo
 from primitives.perception.search import Search
+from sim.dynamics import Peaks
 from sim.faults import WorldFaults
 from sim.ground_truth import hand_grips_a_book
 from sim.injection import ForcedFailure, ForcedPattern, Injected, Injector
@@ -91,6 +92,11 @@ class StepMeasure:
     message: str
     #: physics steps in this run with an arm–robot contact (MuJoCo's, ``sim.self_contact``)
     self_contacts: int = 0
+    #: the run's fastest lift (m/s) and largest base accelerations (m/s²; with a payload at
+    #: the wrist), from MuJoCo's true velocities (``sim.dynamics``)
+    peak_lift_speed: float = 0.0
+    peak_base_accel: float = 0.0
+    peak_base_accel_loaded: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -139,6 +145,7 @@ class _Measured:
             call = Call(call.row, call.primitive, call.param,
                         {k: v for k, v in call.knowledge.items() if k in self._knowledge})
         before, t0, w0 = _Snapshot(o.robot), o.robot.time, time.perf_counter()
+        o.robot.dynamics.restart()
         label = f"{call.primitive}({call.param})" if call.param else call.primitive
         o.say(f"[{t0:7.1f} s] row {call.row:2d} {label} ...")
         result = self.inner.run(call)
@@ -252,7 +259,8 @@ class SimMission:
                         and lift <= tol.lift_m and fingers_ok)
         return StepMeasure(index, call.row, call.primitive, call.param, result.outcome.value,
                            t0, self.robot.time - t0, wall, pos, yaw, arm, lift, hand, restored,
-                           result.message, b.self_contacts - a.self_contacts)
+                           result.message, b.self_contacts - a.self_contacts,
+                           *_peaks(self.robot.dynamics.window))
 
     def after_run(self, m: StepMeasure, prim: ActionPrimitive) -> None:
         inner = prim.inner if isinstance(prim, Injected) else None
@@ -260,6 +268,10 @@ class SimMission:
             self.move_reports.append((m.index, inner.last_report))
         if isinstance(inner, Search):
             self.looks.append(_best_look(m.index, inner))
+
+
+def _peaks(p: Peaks) -> tuple[float, float, float]:
+    return (round(p.lift_speed, 4), round(p.base_accel, 4), round(p.base_accel_loaded, 4))
 
 
 def _best_look(step: int, s: Search) -> SearchLook:

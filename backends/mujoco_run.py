@@ -137,17 +137,24 @@ def _write_run_dir(out: Path, ex: Executor, result: RunResult, sm: SimMission, f
                "conformance": {"ok": conf.ok, "summary": conf.summary()}, "truth": truth,  # the binding's reading of the world at the end
                "sim_seconds": sm.sim_time(), "world": sm.world.name,
                "self_contacts": sm.robot.self_contacts.steps,
+               "dynamics": {"peak_lift_speed": sm.robot.dynamics.run.lift_speed,
+                            "peak_base_accel": sm.robot.dynamics.run.base_accel,
+                            "peak_base_accel_loaded": sm.robot.dynamics.run.base_accel_loaded},
                "measures": [m.to_json() for m in sm.measures],
                "forced": [{"run": k, "outcome": o, "at": t} for k, o, t in sm.injector.forced]}
     write_atomic(out / "run.json", json.dumps(summary, indent=2) + "\n")
     fails = [m for m in sm.measures if m.outcome == "fail"]
     final = ", ".join(f"{k} = {v}" for k, v in sm.abstract().items())
+    peaks = sm.robot.dynamics.run
     done = sm.done()
     notes = [
         f"world {sm.world.name} (binding {sm.bound.binding.source.name}); "
         f"{sm.sim_time():.1f} s simulated",
         f"conformance: {conf.summary()}",
         f"self-collisions (MuJoCo arm–robot contacts): {sm.robot.self_contacts.summary()}",
+        f"dynamics (MuJoCo's true velocities): peak lift {peaks.lift_speed:.3f} m/s, base "
+        f"acceleration {peaks.base_accel:.2f} m/s² ({peaks.base_accel_loaded:.2f} with a "
+        "payload at the wrist)",
         f"at the end (the binding's predicates): {final}"
         + ("" if done is None else f"; done ({sm.bound.done_text}): {done}"),
     ]

@@ -52,6 +52,8 @@ class WorldRun:
     world: str = ""
     check: str = ""                     # the failed monitor check, if a violation
     self_contacts: int = 0              # physics steps with an arm–robot contact (sim only)
+    #: peak lift speed (m/s), base acceleration and base acceleration with a payload (m/s²)
+    dynamics: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     @property
     def restored_ok(self) -> bool:

@@ -66,6 +66,13 @@ class WorldCampaignResult:
                 "finger_error_rad")
         return {k: max((float(x[k]) for x in f), default=0.0) for k in keys}
 
+    def peak_dynamics(self) -> tuple[float, float, float]:
+        """The fastest lift and the largest base accelerations (without / with a payload)
+        over every run (MuJoCo's true velocities, ``sim.dynamics``)."""
+        return (max((r.dynamics[0] for r in self.runs), default=0.0),
+                max((r.dynamics[1] for r in self.runs), default=0.0),
+                max((r.dynamics[2] for r in self.runs), default=0.0))
+
     def exit_code(self) -> int:
         if self.partial:
             return 130
@@ -86,6 +93,8 @@ class WorldCampaignResult:
             "violations": self.violations, "failures": len(self.failures),
             "not_delivered": sum(1 for r in self.runs if r.status == "goal" and not r.delivered),
             "self_collision_runs": sum(1 for r in self.runs if r.self_contacts),
+            "peak_dynamics": dict(zip(("lift_speed", "base_accel", "base_accel_loaded"),
+                                      self.peak_dynamics())),
             "fails_measured": len(self.fails),
             "fails_restored": sum(1 for x in self.fails if x.get("restored")),
             "max_restore_error": self.max_restore(),
@@ -132,6 +141,8 @@ class WorldCampaignResult:
             f"self-collisions (MuJoCo arm–robot contacts): "
             f"{sum(r.self_contacts for r in self.runs)} physics steps in "
             f"{sum(1 for r in self.runs if r.self_contacts)} run(s)",
+            "peak lift {:.3f} m/s, base acceleration {:.2f} m/s² ({:.2f} with a payload)"
+            .format(*self.peak_dynamics()),
             f"Fails {len(self.fails)}, restored within 5 cm / 3° / 1° per joint "
             f"{sum(1 for x in self.fails if x.get('restored'))}; max restore error "
             f"{mr['base_error_m'] * 100:.2f} cm, {mr['yaw_error_deg']:.2f}°, arm "

@@ -37,6 +37,7 @@ from primitives.robot import (
 )
 from primitives.world_map import Pose2D
 from sim.appearance import CalibrationDraw, corrupt_frame, draw_calibration, motion_blur_px
+from sim.dynamics import DynamicsMeter, loaded
 from sim.faults import Occlusion, Streams, WorldFaults, streams
 from sim.mecanum import MECANUM
 from sim.rendering import CameraRenderer
@@ -48,6 +49,7 @@ from sim.robot_model import (
     SCAN_HEIGHT,
     SCAN_MAX_RANGE,
     SCAN_RAYS,
+    WRIST_FT_SITE,
     scan_angles,
 )
 from sim.self_contact import SelfContactCounter
@@ -115,6 +117,11 @@ class MujocoRobot:
         self._angles = scan_angles()
         #: ground truth: physics steps in which the robot touched itself (sim.self_contact)
         self.self_contacts = SelfContactCounter(m)
+        #: ground truth: peak lift speed and base accelerations (sim.dynamics)
+        self.dynamics = DynamicsMeter()
+        self._hand_weight = DESCRIPTION.hand_mass * float(np.linalg.norm(m.opt.gravity))
+        self._loaded = False  # a payload at the wrist (the meter's "with a book")
+        self._ft_site = int(m.site(WRIST_FT_SITE).id)
         self.data.ctrl[self._arm_act] = self.data.qpos[self._arm_q]
         self.data.ctrl[self._hand_act] = self.data.qpos[self._hand_q]
         mujoco.mj_forward(m, self.data)
@@ -255,14 +262,17 @@ class MujocoRobot:
             self._slip = np.clip(self._slip + self._rng.slip.normal(
                 0.0, self.faults.slip.jitter, 4), 0.0, 0.95)
             self._update_ground_twist()
+        lift_v = int(self._arm_v[0])
         for _ in range(n):
             self._events()
             self._drive_base()
             mujoco.mj_step(self.model, self.data)
             self.self_contacts.update(self.data)
+            self.dynamics.lift(float(self.data.qvel[lift_v]))
             self._enc_count += 1
             if self._enc_count == ENCODER_STEPS:
                 self._read_encoders(self._enc_count * h)
+                self._meter_base(ENCODER_STEPS * h)
 
     # ----------------------------------------------------------------------- simulator side
     def true_pose(self) -> Pose2D:
@@ -281,6 +291,7 @@ class MujocoRobot:
         b = self._base_q
         self._enc_from = (float(q[b]), float(q[b + 1]), float(q[b + 2]))
         self._enc_count = 0
+        self.dynamics.teleported()
 
     def wheel_slip(self) -> tuple[float, ...]:
         """The current per-wheel slip ratios (ground truth of the slip fault)."""
@@ -379,6 +390,18 @@ class MujocoRobot:
         ctrl[self._drive[0]] = c * vx - s * vy
         ctrl[self._drive[1]] = s * vx + c * vy
         ctrl[self._drive[2]] = wz
+
+    def _meter_base(self, period: float) -> None:
+        """Every encoder period: the payload test and the base's true acceleration."""
+        fa = self._ft_adr[0]
+        d = self.data
+        # the vertical part of the wrist's load (world frame): a base acceleration loads the
+        # wrist sideways, a book's weight straight down
+        r = d.site_xmat[self._ft_site].reshape(3, 3)
+        vertical = abs(float(r[2] @ d.sensordata[fa:fa + 3]))
+        self._loaded = loaded(vertical, self._hand_weight)
+        v = self._base_v
+        self.dynamics.base(float(d.qvel[v]), float(d.qvel[v + 1]), period, self._loaded)
 
     def _read_encoders(self, elapsed: float) -> None:
         """One encoder reading: wheel-angle increments over the last period -> odometry."""
