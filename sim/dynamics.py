@@ -2,7 +2,7 @@
 ≤ 0.3 with a book): measured, not yet limited (docs/decisions.md, "Issue 16 (session 7)").
 
 :class:`DynamicsMeter` measures what the physics did, from MuJoCo's true velocities: the lift's
-speed every physics step and the base's linear acceleration (world frame, at its centre) over
+speed and the base's linear acceleration (world frame, at its centre) over
 every encoder period; a payload at the wrist (:func:`loaded`) marks the base samples taken
 "with a book". Each primitive run's peaks are in its measure, the run's in ``run.json``, the
 campaign's in its summary.
@@ -42,9 +42,9 @@ class Peaks:
 
 
 class DynamicsMeter:
-    """Ground truth of the drives: fed the true lift speed every physics step and the true base
-    velocity every encoder period (10 ms: the acceleration is the velocity change over it); keeps the peaks since :meth:`restart` and over
-    the whole run. Reads nothing from a noise stream."""
+    """Ground truth of the drives: fed the true lift speed and the true base velocity every
+    encoder period (10 ms: the acceleration is the velocity change over it); keeps the peaks
+    since :meth:`restart` and over the whole run. Reads nothing from a noise stream."""
 
     def __init__(self) -> None:
         self.run = Peaks()

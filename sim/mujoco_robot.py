@@ -122,6 +122,7 @@ class MujocoRobot:
         self._hand_weight = DESCRIPTION.hand_mass * float(np.linalg.norm(m.opt.gravity))
         self._loaded = False  # a payload at the wrist (the meter's "with a book")
         self._ft_site = int(m.site(WRIST_FT_SITE).id)
+        self._lift_v = int(self._arm_v[0])
         self.data.ctrl[self._arm_act] = self.data.qpos[self._arm_q]
         self.data.ctrl[self._hand_act] = self.data.qpos[self._hand_q]
         mujoco.mj_forward(m, self.data)
@@ -262,13 +263,11 @@ class MujocoRobot:
             self._slip = np.clip(self._slip + self._rng.slip.normal(
                 0.0, self.faults.slip.jitter, 4), 0.0, 0.95)
             self._update_ground_twist()
-        lift_v = int(self._arm_v[0])
         for _ in range(n):
             self._events()
             self._drive_base()
             mujoco.mj_step(self.model, self.data)
             self.self_contacts.update(self.data)
-            self.dynamics.lift(float(self.data.qvel[lift_v]))
             self._enc_count += 1
             if self._enc_count == ENCODER_STEPS:
                 self._read_encoders(self._enc_count * h)
@@ -392,13 +391,16 @@ class MujocoRobot:
         ctrl[self._drive[2]] = wz
 
     def _meter_base(self, period: float) -> None:
-        """Every encoder period: the payload test and the base's true acceleration."""
+        """Every encoder period: the lift's true speed, the payload test and the base's true
+        acceleration (``sim.dynamics``)."""
         fa = self._ft_adr[0]
         d = self.data
+        self.dynamics.lift(float(d.qvel[self._lift_v]))
         # the vertical part of the wrist's load (world frame): a base acceleration loads the
         # wrist sideways, a book's weight straight down
-        r = d.site_xmat[self._ft_site].reshape(3, 3)
-        vertical = abs(float(r[2] @ d.sensordata[fa:fa + 3]))
+        r = d.site_xmat[self._ft_site]
+        f = d.sensordata
+        vertical = abs(float(r[6] * f[fa] + r[7] * f[fa + 1] + r[8] * f[fa + 2]))
         self._loaded = loaded(vertical, self._hand_weight)
         v = self._base_v
         self.dynamics.base(float(d.qvel[v]), float(d.qvel[v + 1]), period, self._loaded)

@@ -47,12 +47,16 @@ class SelfContactCounter:
         self.model = model
         self._mask = robot_geoms(model)
         self._adr = int(model.sensor(SELF_CONTACT_SENSOR).adr[0])
+        self._data: mujoco.MjData | None = None
+        self._buf: npt.NDArray[np.float64] = np.zeros(0)
         self.steps = 0
         self.pairs: Counter[tuple[str, str]] = Counter()
 
     def update(self, data: mujoco.MjData) -> None:
         """Read the step's self-contact count (call after each ``mj_step``)."""
-        if data.sensordata[self._adr] <= 0.0:
+        if data is not self._data:  # the sensor buffer's view, made once (it costs ~1 µs)
+            self._data, self._buf = data, data.sensordata
+        if self._buf[self._adr] <= 0.0:
             return
         geoms = np.asarray(data.contact.geom[:int(data.ncon)])
         hit = self._mask[geoms[:, 0]] & self._mask[geoms[:, 1]]
