@@ -86,7 +86,9 @@ class SimCampaignRun:
                         r.steps, run.sim_seconds, time.perf_counter() - t0,
                         tuple(fault_item_json(x) for x in items), keep, outcomes, restores,
                         world.name, check, sum(m.self_contacts for m in run.measures),
-                        _dynamics(run.measures))
+                        forced=run.forced, dropped=run.dropped,
+                        target_searches=run.target_searches,
+                        dynamics=_dynamics(run.measures))
 
 
 def _dynamics(measures: tuple[StepMeasure, ...]) -> tuple[float, float, float]:
