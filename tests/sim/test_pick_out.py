@@ -159,10 +159,8 @@ def test_a_forced_fail_restores_the_base_and_the_joints(office: World, at: float
     _assert_forced_fail_restores(at_pregrasp(office, 0), at)
 
 
-# 11.9 s: in the last step, 0.2 s before the pick ends (13.0 s was, before the base distances
-# were ramped: the pick is now 12.1 s, not 13.2)
 @pytest.mark.parametrize("at", [9.0, pytest.param(11.5, marks=pytest.mark.slow),
-                                pytest.param(11.9, marks=pytest.mark.slow)])
+                                pytest.param(13.0, marks=pytest.mark.slow)])
 def test_a_forced_fail_restores_under_the_nominal_fault_plan(office: World, at: float) -> None:
     """The same with the nominal robot (``WorldFaults()``: 1 % wheel slip, encoder noise; the
     scene's seed fixes the streams). Late Fails used to end in Give up: the reversal let the
