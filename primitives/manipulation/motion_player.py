@@ -46,9 +46,6 @@ __all__ = ["BookEstimate", "MotionPlayer", "PlannedSegment", "TickResult", "plan
 
 SHOULDER_ABOVE_WRIST = 0.20  # the IK's posture: shoulder this high above the wrist
 BASE_SPEED_MARGIN = 1.6  # base cruise speed = distance / duration × this
-#: A base distance's acceleration and braking (m/s²): under issue 16's 0.3 m/s² with a book
-#: (a step to the cruise speed measured 5.7 m/s² in PICK_OUT's back-off).
-BASE_ACCEL = 0.2
 TRAJECTORY_SHARE = 0.85
 MAX_JOINT_STEP = 0.15  # rad between waypoints: more means the IK changed branch
 #: Guarded insertion: a touching finger deflected more than this (rad) from its target was
@@ -134,7 +131,6 @@ class _Live:
     ticks: int = 0
     base_from: tuple[float, float, float] = (0.0, 0.0, 0.0)
     base_done: bool = True
-    base_speed: float = 0.0  # the base distance's commanded speed (m/s), ramped
     close_targets: list[float] = field(default_factory=list)
     close_stopped: list[bool] = field(default_factory=list)
     squeezing: bool = False
@@ -534,8 +530,7 @@ class MotionPlayer:
         lateral = -s * dx + c * dy
         dyaw = math.atan2(math.sin(odo.yaw - yaw0), math.cos(odo.yaw - yaw0))
         remaining = goal - along
-        if (abs(remaining) < 0.002 and live.base_speed < 0.01  # braked: no step to rest
-                and live.ticks >= live.n_ticks // 2) \
+        if (abs(remaining) < 0.002 and live.ticks >= live.n_ticks // 2) \
                 or live.ticks > 3 * live.n_ticks:  # stuck: end it, the checks will tell
             self.robot.set_base_twist(0.0, 0.0, 0.0)
             live.base_done = True
@@ -545,11 +540,7 @@ class MotionPlayer:
                 self._hold = live.hold
             return
         vmax = BASE_SPEED_MARGIN * abs(goal) / live.keyframe.duration
-        # ramped up and braked at BASE_ACCEL (issue 16: ≤ 0.3 m/s² with a book)
-        speed = min(vmax, live.base_speed + BASE_ACCEL * self.dt,
-                    math.sqrt(2.0 * BASE_ACCEL * abs(remaining)))
-        live.base_speed = speed
-        v = math.copysign(speed, remaining)
+        v = max(-vmax, min(vmax, 2.0 * remaining))
         self.robot.set_base_twist(-v, -2.0 * lateral, -2.0 * dyaw)
 
     def _hold_base(self, pose: tuple[float, float, float]) -> None:
