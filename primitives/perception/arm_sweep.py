@@ -10,9 +10,6 @@ The consequence of an arm with no wrist yaw: the hand's heading is the shoulder 
 camera always looks along the line from the shoulder axis through itself (a pan-tilt head on
 an arm). A camera square to a shelf at a spine needs the shoulder in front of that spine, which
 is why APPROACH moves the base as well.
-
-``ArmGeometry`` and ``solve_point`` are re-exported from :mod:`primitives.arm_kinematics` (where
-they live) for SEARCH's imports.
 """
 
 from __future__ import annotations
@@ -22,17 +19,15 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from primitives.arm_kinematics import ArmGeometry, forward_kinematics, solve_point
+from primitives.arm_kinematics import forward_kinematics
 from primitives.robot import Robot, RobotDescription
 from primitives.vision.camera import RigidTransform, VecLike
 
 __all__ = [
     "OPTICAL_FROM_LINK",
-    "ArmGeometry",
     "ArmMove",
     "camera_in_base",
     "max_joint_error",
-    "solve_point",
 ]
 
 #: Columns: the optical frame's x (right), y (down), z (forward) in the last link's frame,

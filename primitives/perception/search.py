@@ -34,14 +34,9 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from primitives.arm_kinematics import ArmGeometry, solve_point
 from primitives.base import ActionPrimitive, Call, Status
-from primitives.perception.arm_sweep import (
-    ArmGeometry,
-    ArmMove,
-    camera_in_base,
-    max_joint_error,
-    solve_point,
-)
+from primitives.perception.arm_sweep import ArmMove, camera_in_base, max_joint_error
 from primitives.perception.shelf_frame import (
     RectifiedView,
     ShelfFace,
