@@ -77,7 +77,29 @@ def _sub_command(parser: Parser, name: str | None) -> Parser:
     return parser
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM (``kill``, a CI job's timeout, a container stopping), taken like Ctrl-C: staged
+    outputs are removed, campaign workers killed, the run says it was interrupted."""
+
+
+def _terminated(signum: int, frame: object) -> None:
+    raise Terminated()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return _main(argv)
+    before = signal.signal(signal.SIGTERM, _terminated)
+    try:
+        return _main(argv)
+    finally:
+        signal.signal(signal.SIGTERM, before)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     import os
 
     from aprim.headless import choose_gl_backend, render_hint
@@ -104,6 +126,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         sys.stderr.write(f"aprim: error: {where}{exc.strerror or exc}\n")
         return EXIT_USAGE
+    except Terminated:
+        sys.stderr.write("aprim: interrupted (SIGTERM)\n")
+        return 130  # the exit code of an interrupted run, whichever signal
     except KeyboardInterrupt:
         sys.stderr.write("aprim: interrupted\n")
         return 130

@@ -7,7 +7,9 @@ workers run the whole campaign before anything was reported. Here:
 - a task whose worker died is re-run once in a fresh pool; if it dies again it is *lost*, and
   the caller reports it (the campaign's exit code is then 1, its summary says so);
 - workers ignore SIGINT; on KeyboardInterrupt the parent kills every worker at once and returns
-  what finished, marked ``interrupted`` (the CLI prints the partial summary and exits 130).
+  what finished, marked ``interrupted`` (the CLI prints the partial summary and exits 130);
+- a worker whose parent is gone (killed with SIGKILL, say, so it could kill nobody) exits
+  within half a second instead of running on as an orphan.
 
 Example::
 
@@ -18,7 +20,10 @@ Example::
 
 from __future__ import annotations
 
+import os
 import signal
+import threading
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -40,8 +45,18 @@ class PoolOutcome(Generic[T]):
     rerun: tuple[int, ...] = ()  # tasks run again because a worker died under them
 
 
-def _ignore_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides; it kills us at once
+def _watch_parent(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(0.5)
+    os._exit(1)  # orphaned: nobody will read what this worker computes
+
+
+def _start_worker() -> None:
+    """Each worker's initializer: SIGINT is the parent's to handle (it kills us at once), and
+    a worker dies with its parent."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True,
+                     name="aprim-parent-watch").start()
 
 
 def _kill(pool: ProcessPoolExecutor) -> None:
@@ -64,7 +79,7 @@ def _round(call: Callable[[A], T], args: Sequence[A], todo: list[int], workers: 
            on_done: Callable[[int, T], None] | None) -> tuple[list[int], bool]:
     """Run ``todo`` once; return (tasks not finished, interrupted)."""
     pool = ProcessPoolExecutor(max_workers=max(1, min(workers, len(todo))), mp_context=context,
-                               initializer=_ignore_sigint)
+                               initializer=_start_worker)
     futures: dict[Future[T], int] = {}
     try:
         futures = {pool.submit(call, args[k]): k for k in todo}

@@ -113,3 +113,41 @@ def test_killing_a_worker_reruns_its_runs_and_counts_all() -> None:
     assert "Traceback" not in err
     assert "3000 runs" in out and "LOST" not in out
     assert "a worker process died: " in out  # it says so
+
+
+@pytest.mark.slow
+def test_sigterm_is_an_interrupt_too() -> None:
+    """``kill PID`` (a CI timeout, a container stopping): the same partial summary as Ctrl-C,
+    and no worker left running; before, the parent died at once and its workers ran on."""
+    p = _campaign("book_fetch", "--runs", "2000000", "--workers", "2")
+    kids = _children(p.pid, 2)
+    time.sleep(0.5)
+    p.send_signal(signal.SIGTERM)
+    out, err = p.communicate(timeout=60)  # a hang guard, not a measurement
+    assert p.returncode == 130, err
+    assert re.match(r"PARTIAL \(interrupted\): (\d+) of 2000000 runs", out), out
+    assert "Traceback" not in err
+    for k in kids:
+        assert not Path(f"/proc/{k}").exists() or "Z" in Path(f"/proc/{k}/stat").read_text(
+        ).split()[2]
+
+
+def _gone(pid: int, timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        stat = Path(f"/proc/{pid}/stat")
+        if not stat.exists() or "Z" in stat.read_text().split()[2]:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+@pytest.mark.slow
+def test_workers_of_a_killed_campaign_do_not_run_on() -> None:
+    """SIGKILL leaves the parent no chance to kill its workers: they notice it is gone."""
+    p = _campaign("book_fetch", "--runs", "2000000", "--workers", "2")
+    kids = _children(p.pid, 2)
+    time.sleep(0.5)
+    p.kill()
+    p.communicate(timeout=60)
+    assert all(_gone(k, 10.0) for k in kids), kids  # a hang guard: they exit within ~0.5 s
