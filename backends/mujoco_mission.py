@@ -11,8 +11,10 @@ is which, and which variable is read how, is the binding's.
 
 Each is wrapped in :class:`~sim.injection.Injected` (forced outcomes from the fault plan) and
 measured: the true base pose, arm and finger joints at its start and end, so every Fail's
-restore error is on record (:class:`StepMeasure`). ``primitives`` is a plain dict: the
-planner's ``Registry`` is made by the caller.
+restore error is on record (:class:`StepMeasure`). After every Give up, forced or the
+primitive's own, and after a primitive that raised, the backend stops all motion
+(:meth:`SimMission.stop_motion`): a user's plug-in may not stop the base itself.
+``primitives`` is a plain dict: the planner's ``Registry`` is made by the caller.
 
 :meth:`SimMission.abstract` is the monitor's view: every physical variable through its
 binding predicate (:mod:`backends.world_predicates`), from ground truth; :meth:`SimMission.done`
@@ -34,6 +36,7 @@ from primitives.base import ActionPrimitive, Call, PrimitiveResult
 from primitives.navigation.move_params import MoveReport
 from primitives.navigation.move_to import MoveTo
 from primitives.perception.search import Search
+from sim.dynamics import Peaks
 from sim.faults import WorldFaults
 from sim.ground_truth import ground_truth, hand_grips_a_book
 from sim.injection import ForcedFailure, ForcedPattern, Injected, Injector
@@ -42,6 +45,7 @@ from sim.mujoco_robot import MujocoRobot
 from sim.robot_model import ARM_JOINTS, HAND_JOINTS
 from sim.run_recording import RecordingRobot
 from sim.world import World
+from spec.model import Outcome
 
 __all__ = ["PLAYBACK", "RECORD_EVERY", "VIDEO_SIZE", "RestoreTolerance", "SearchLook",
            "SimMission", "StepMeasure"]
@@ -91,6 +95,11 @@ class StepMeasure:
     message: str
     #: physics steps in this run with an arm–robot contact (MuJoCo's, ``sim.self_contact``)
     self_contacts: int = 0
+    #: the run's fastest lift (m/s) and largest base accelerations (m/s²; with a payload at
+    #: the wrist), from MuJoCo's true velocities (``sim.dynamics``)
+    peak_lift_speed: float = 0.0
+    peak_base_accel: float = 0.0
+    peak_base_accel_loaded: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
         return asdict(self)
@@ -139,9 +148,16 @@ class _Measured:
             call = Call(call.row, call.primitive, call.param,
                         {k: v for k, v in call.knowledge.items() if k in self._knowledge})
         before, t0, w0 = _Snapshot(o.robot), o.robot.time, time.perf_counter()
+        o.robot.dynamics.restart()
         label = f"{call.primitive}({call.param})" if call.param else call.primitive
         o.say(f"[{t0:7.1f} s] row {call.row:2d} {label} ...")
-        result = self.inner.run(call)
+        try:
+            result = self.inner.run(call)
+        except BaseException:
+            o.stop_motion()  # a broken primitive: all motion stops, the error goes on
+            raise
+        if result.outcome is Outcome.GIVEUP:
+            o.stop_motion()  # whatever primitive ran (a plug-in may not stop the base)
         after = _Snapshot(o.robot)
         m = o.measure(len(o.measures), call, result, before, after, t0, time.perf_counter() - w0)
         o.measures.append(m)
@@ -189,7 +205,7 @@ class SimMission:
                 if r.builtin is not None:
                     fail_knowledge.update(BUILTINS[r.builtin].fail_knowledge)
             self.primitives[name] = _Measured(self, Injected(
-                _chooser(name, makers), self.injector, fail_knowledge, stop=self._stop),
+                _chooser(name, makers), self.injector, fail_knowledge),
                 bound.binding.knowledge_for(name))
 
     def _maker(self, r: Resolved) -> Callable[[Call], ActionPrimitive]:
@@ -231,7 +247,9 @@ class SimMission:
         self.io.close()
         self.robot.close()
 
-    def _stop(self) -> None:
+    def stop_motion(self) -> None:
+        """All motion stops (the seed's Give up): the base's velocity command is zeroed. The
+        arm and the fingers are position-controlled, so they already hold where they are."""
         self.robot.set_base_twist(0.0, 0.0, 0.0)
 
     # ------------------------------------------------------------ measuring
@@ -254,7 +272,8 @@ class SimMission:
                         and lift <= tol.lift_m and fingers_ok)
         return StepMeasure(index, call.row, call.primitive, call.param, result.outcome.value,
                            t0, self.robot.time - t0, wall, pos, yaw, arm, lift, hand, restored,
-                           result.message, b.self_contacts - a.self_contacts)
+                           result.message, b.self_contacts - a.self_contacts,
+                           *_peaks(self.robot.dynamics.window))
 
     def after_run(self, m: StepMeasure, prim: ActionPrimitive) -> None:
         inner = prim.inner if isinstance(prim, Injected) else None
@@ -265,6 +284,10 @@ class SimMission:
             gt = ground_truth(self.robot)
             if gt["at_shelf"] and gt["at_shelf"] == gt["target_on_shelf"]:
                 self.target_searches.append(m.index)
+
+
+def _peaks(p: Peaks) -> tuple[float, float, float]:
+    return (round(p.lift_speed, 4), round(p.base_accel, 4), round(p.base_accel_loaded, 4))
 
 
 def _best_look(step: int, s: Search) -> SearchLook:

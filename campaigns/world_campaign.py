@@ -57,6 +57,8 @@ class WorldRun:
     dropped: tuple[str, ...] = ()       # books on no support at the end of the run
     #: primitive runs that were a SEARCH at the shelf holding the target (ground truth)
     target_searches: tuple[int, ...] = ()
+    #: peak lift speed (m/s), base acceleration and base acceleration with a payload (m/s²)
+    dynamics: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     @property
     def restored_ok(self) -> bool:

@@ -1,5 +1,9 @@
 """APPROACH(TARGET): visual servo of the hand to the pre-grasp pose in front of the spine.
 
+A motion (it moves the base and the arm to where PICK_OUT starts), so it lives with the
+motions; what it sees with is SEARCH's: the shelf face (:mod:`primitives.perception.shelf_frame`)
+and the matcher (:mod:`primitives.vision`).
+
 The base never stops exactly where planned, and SEARCH's estimate of the book is only as
 good as the odometry and the depth it was measured at. APPROACH corrects on what the hand
 camera sees, relative to the camera, until the error is under tolerance:
@@ -32,9 +36,10 @@ import cv2
 import numpy as np
 from numpy.typing import NDArray
 
+from primitives.arm_kinematics import ArmGeometry, solve_point
 from primitives.base import ActionPrimitive, Call, Status
-from primitives.perception.arm_sweep import ArmGeometry, ArmMove, camera_in_base, solve_point
-from primitives.perception.search import BookEstimate, return_arm, to_bgr
+from primitives.perception.arm_sweep import ArmMove, camera_in_base
+from primitives.perception.search import FoundBook, return_arm, to_bgr
 from primitives.perception.shelf_frame import (
     RectifiedView,
     ShelfFace,
@@ -126,7 +131,7 @@ class Approach(ActionPrimitive):
 
     def __init__(self, robot: Robot, shelf: Shelf, template_rgb: Image,
                  spine_size_m: tuple[float, float],
-                 estimate: Callable[[], BookEstimate | None],
+                 estimate: Callable[[], FoundBook | None],
                  config: ApproachConfig | None = None,
                  matcher_config: MatcherConfig = HAND_CAMERA_CONFIG) -> None:
         self.robot = robot
@@ -290,7 +295,7 @@ class Approach(ActionPrimitive):
         prior = face_from_map(self.shelf, self.robot.odometry())
         return fit_shelf_face(self.robot.range_scan(), prior)
 
-    def _aligned_pose(self, est: BookEstimate) -> Pose2D:
+    def _aligned_pose(self, est: FoundBook) -> Pose2D:
         """The world pose (in odometry's frame) with the shoulder on the spine's normal, at the
         stand's distance from the face, heading into the shelf."""
         face = self._measure_face()
