@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 
 from primitives.world_map import Pose2D
 from sim.appearance import AppearanceGap
@@ -124,33 +123,3 @@ def test_pixel_noise(office: World) -> None:
     diff = np.asarray(a.pixels, float) - np.asarray(b.pixels, float)
     assert 5.0 < diff.std() < 10.0
 
-
-def test_an_obstacle_due_where_the_robot_stands_waits_until_it_is_clear(office: World) -> None:
-    """A box a fault brings in is never set down on the robot (it would throw the base aside:
-    a restore 24 cm off in seed 8's run 62); it comes in once the base has left its spot."""
-    here = Pose2D(1.2, 2.6, 0.0)
-    plan = WorldFaults(slip=WheelSlip(), noise=SensorNoise(),
-                       obstacles=(ObstacleAppears("box", 0.1, here.x - 0.55, here.y, 0.0),))
-    robot = MujocoRobot(office, seed=0, faults=plan)
-    place_base(robot, here)
-    box = robot.model.body("obstacle_box").mocapid[0]
-    parked = robot.data.mocap_pos[box].copy()
-    robot.step(0.5)  # due, but 0.55 m behind the centre is inside the base's clearance
-    assert np.array_equal(robot.data.mocap_pos[box], parked)
-    assert math.hypot(robot.true_pose().x - here.x, robot.true_pose().y - here.y) < 0.005
-    robot.set_base_twist(0.3, 0.0, 0.0)  # drive 0.6 m ahead: now there is room behind
-    robot.step(2.0)
-    robot.set_base_twist(0.0, 0.0, 0.0)
-    robot.step(0.2)
-    assert robot.data.mocap_pos[box][0] == pytest.approx(here.x - 0.55)
-
-
-def test_control_an_obstacle_due_clear_of_the_robot_comes_in_on_time(office: World) -> None:
-    here = Pose2D(1.2, 2.6, 0.0)
-    plan = WorldFaults(slip=WheelSlip(), noise=SensorNoise(),
-                       obstacles=(ObstacleAppears("box", 0.1, here.x - 0.9, here.y, 0.0),))
-    robot = MujocoRobot(office, seed=0, faults=plan)
-    place_base(robot, here)
-    box = robot.model.body("obstacle_box").mocapid[0]
-    robot.step(0.2)
-    assert robot.data.mocap_pos[box][0] == pytest.approx(here.x - 0.9)

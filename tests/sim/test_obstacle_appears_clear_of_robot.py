@@ -14,8 +14,12 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import numpy as np
+import pytest
+
+from primitives.world_map import Pose2D
 from sim.arm_pose import place_base
-from sim.faults import ObstacleAppears, WorldFaults
+from sim.faults import ObstacleAppears, SensorNoise, WheelSlip, WorldFaults
 from sim.mujoco_robot import MujocoRobot
 from sim.world import World, shelf_stand
 
@@ -43,3 +47,40 @@ def test_control_a_box_clear_of_the_robot_leaves_it_where_it_stands(office: Worl
 
 def test_a_box_appearing_on_the_robot_does_not_push_it(office: World) -> None:
     assert _pushed(office, 6.514, 3.967) < 0.005
+
+
+HERE = Pose2D(1.2, 2.6, 0.0)
+
+
+def _box_behind(office: World, behind: float) -> tuple[MujocoRobot, int]:
+    """The robot standing at HERE, the box due 0.1 s in, ``behind`` m behind its centre."""
+    plan = WorldFaults(slip=WheelSlip(), noise=SensorNoise(),
+                       obstacles=(ObstacleAppears("box", 0.1, HERE.x - behind, HERE.y, 0.0),))
+    robot = MujocoRobot(office, seed=0, faults=plan)
+    place_base(robot, HERE)
+    return robot, int(robot.model.body("obstacle_box").mocapid[0])
+
+
+def test_an_obstacle_due_where_the_robot_stands_waits_until_it_is_clear(office: World) -> None:
+    robot, box = _box_behind(office, 0.55)
+    try:
+        parked = robot.data.mocap_pos[box].copy()
+        robot.step(0.5)  # due, but 0.55 m behind the centre is inside the base's clearance
+        assert np.array_equal(robot.data.mocap_pos[box], parked)
+        assert math.hypot(robot.true_pose().x - HERE.x, robot.true_pose().y - HERE.y) < 0.005
+        robot.set_base_twist(0.3, 0.0, 0.0)  # drive 0.6 m ahead: now there is room behind
+        robot.step(2.0)
+        robot.set_base_twist(0.0, 0.0, 0.0)
+        robot.step(0.2)
+        assert robot.data.mocap_pos[box][0] == pytest.approx(HERE.x - 0.55)
+    finally:
+        robot.close()
+
+
+def test_control_an_obstacle_due_clear_of_the_robot_comes_in_on_time(office: World) -> None:
+    robot, box = _box_behind(office, 0.9)
+    try:
+        robot.step(0.2)
+        assert robot.data.mocap_pos[box][0] == pytest.approx(HERE.x - 0.9)
+    finally:
+        robot.close()

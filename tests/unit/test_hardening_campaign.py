@@ -86,10 +86,14 @@ def _children(pid: int, want: int, timeout: float = 120.0) -> list[int]:
 
 @pytest.mark.slow
 def test_sigint_stops_every_worker_and_prints_a_partial_summary() -> None:
+    _interrupt_stops_every_worker(signal.SIGINT)
+
+
+def _interrupt_stops_every_worker(signum: int) -> None:
     p = _campaign("book_fetch", "--runs", "2000000", "--workers", "2")
     kids = _children(p.pid, 2)
     time.sleep(0.5)
-    p.send_signal(signal.SIGINT)
+    p.send_signal(signum)
     out, err = p.communicate(timeout=60)  # a hang guard, not a measurement
     assert p.returncode == 130, err
     done = re.match(r"PARTIAL \(interrupted\): (\d+) of 2000000 runs", out)
@@ -119,17 +123,7 @@ def test_killing_a_worker_reruns_its_runs_and_counts_all() -> None:
 def test_sigterm_is_an_interrupt_too() -> None:
     """``kill PID`` (a CI timeout, a container stopping): the same partial summary as Ctrl-C,
     and no worker left running; before, the parent died at once and its workers ran on."""
-    p = _campaign("book_fetch", "--runs", "2000000", "--workers", "2")
-    kids = _children(p.pid, 2)
-    time.sleep(0.5)
-    p.send_signal(signal.SIGTERM)
-    out, err = p.communicate(timeout=60)  # a hang guard, not a measurement
-    assert p.returncode == 130, err
-    assert re.match(r"PARTIAL \(interrupted\): (\d+) of 2000000 runs", out), out
-    assert "Traceback" not in err
-    for k in kids:
-        assert not Path(f"/proc/{k}").exists() or "Z" in Path(f"/proc/{k}/stat").read_text(
-        ).split()[2]
+    _interrupt_stops_every_worker(signal.SIGTERM)
 
 
 def _gone(pid: int, timeout: float) -> bool:
