@@ -97,8 +97,8 @@ def test_record_gif_and_mp4(office: World, tmp_path: Path) -> None:
     robot = MujocoRobot(office, seed=0, faults=WorldFaults.ideal())
     rec = FrameRecorder(robot.model, "overview", 160, 120)
     robot.set_base_twist(0.5, 0.0, 0.0)
-    for _ in range(6):
-        robot.step(0.2)
+    for _ in range(6):  # 1.5 m: from below the overview camera (at the start the robot is out
+        robot.step(0.5)  # of its view since the mast moved to the base's back) into the picture
         rec.capture(robot.data)
     assert not np.array_equal(rec.frames[0], rec.frames[-1])  # the robot moved in the picture
     gif = rec.save(tmp_path / "run.gif", fps=5)
