@@ -45,18 +45,37 @@ class Resolved:
     plugin: type[ActionPrimitive] | None
 
 
+_BESIDE: dict[str, Path] = {}
+"""Top-level module name → the folder :func:`import_beside` imported it from."""
+
+
 def import_beside(module: str, binding_file: str) -> ModuleType:
     """Import ``module`` with the binding file's folder first on ``sys.path`` for the import
-    (so a plain module beside the binding is found, as pytest finds a ``conftest.py``)."""
-    folder = str(Path(binding_file).resolve().parent)
-    added = folder not in sys.path
+    (so a plain module beside the binding is found, as pytest finds a ``conftest.py``).
+
+    A module of that name imported beside *another* binding earlier in the same process does
+    not shadow the one beside this binding: it is dropped from ``sys.modules`` first, so each
+    binding gets the file that sits next to it. Modules aprim did not import this way (the
+    standard library, installed packages) are never dropped."""
+    folder = Path(binding_file).resolve().parent
+    top = module.split(".")[0]
+    before = _BESIDE.get(top)
+    if before is not None and before != folder:
+        for name in [n for n in sys.modules if n == top or n.startswith(top + ".")]:
+            del sys.modules[name]
+        importlib.invalidate_caches()
+    added = str(folder) not in sys.path
     if added:
-        sys.path.insert(0, folder)
+        sys.path.insert(0, str(folder))
     try:
-        return importlib.import_module(module)
+        mod = importlib.import_module(module)
     finally:
-        if added and folder in sys.path:
-            sys.path.remove(folder)
+        if added and str(folder) in sys.path:
+            sys.path.remove(str(folder))
+    loaded = getattr(sys.modules.get(top), "__file__", None)
+    if loaded is not None and Path(loaded).resolve().is_relative_to(folder):
+        _BESIDE[top] = folder
+    return mod
 
 
 def _import(ref: ImplRef, target: str, how: str) -> type[ActionPrimitive]:
