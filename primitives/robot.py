@@ -128,6 +128,9 @@ class RobotDescription:
     image up = link +z). ``base_camera_offset``/``base_camera_pitch`` place the base camera in
     the base frame (looking forward, pitched up by the given angle). ``hand_mass`` (kg) is
     what hangs below the wrist force-torque sensor with nothing held (its tare).
+    ``max_base_accel`` (m/s², ``max_base_accel_loaded`` with a payload at the wrist) and
+    ``max_lift_speed`` (m/s) are what the drives deliver at most whatever is commanded: a
+    primitive that plans within them is not cut short by them (0 = not stated, no limit).
     """
 
     arm: tuple[ArmJoint, ...]
@@ -146,6 +149,9 @@ class RobotDescription:
     max_base_speed: float
     max_base_yaw_rate: float
     hand_mass: float = 0.0
+    max_base_accel: float = 0.0
+    max_base_accel_loaded: float = 0.0
+    max_lift_speed: float = 0.0
 
 
 @runtime_checkable

@@ -37,6 +37,7 @@ from primitives.robot import (
 )
 from primitives.world_map import Pose2D
 from sim.appearance import CalibrationDraw, corrupt_frame, draw_calibration, motion_blur_px
+from sim.drive_limits import BASE_RAMP, BASE_RAMP_LOADED, LIFT_RAMP, toward, toward_scalar
 from sim.dynamics import DynamicsMeter, loaded
 from sim.faults import Occlusion, Streams, WorldFaults, streams
 from sim.footprint import Footprint
@@ -149,6 +150,8 @@ class MujocoRobot:
         self._enc_count = 0
         self._cmd = (0.0, 0.0, 0.0)
         self._ground = (0.0, 0.0, 0.0)  # body twist the slipping wheels actually deliver
+        self._delivered = (0.0, 0.0)  # world-frame base velocity the ramped drive commands
+        self._lift_goal = float(self.data.ctrl[self._arm_act[0]])  # the lift's target
         self._camera_sizes = {"hand": hand_camera_size, "base": camera_size}
         self._renderers: dict[tuple[int, int], CameraRenderer] = {}
         self._events_done: set[int] = set()
@@ -254,7 +257,13 @@ class MujocoRobot:
         self._update_ground_twist()
 
     def set_arm_targets(self, positions: Sequence[float]) -> None:
+        """Position targets for the arm; the lift gets to its own at its rated speed
+        (``sim.drive_limits``)."""
+        lift = self._arm_act[0]
+        setpoint = float(self.data.ctrl[lift])
         self._set_targets(positions, self._arm_act, "arm")
+        self._lift_goal = float(self.data.ctrl[lift])
+        self.data.ctrl[lift] = setpoint
 
     def set_hand_targets(self, positions: Sequence[float]) -> None:
         self._set_targets(positions, self._hand_act, "hand")
@@ -270,7 +279,7 @@ class MujocoRobot:
             self._update_ground_twist()
         for _ in range(n):
             self._events()
-            self._drive_base()
+            self._drive_step()
             mujoco.mj_step(self.model, self.data)
             self.self_contacts.update(self.data)
             self._enc_count += 1
@@ -386,14 +395,21 @@ class MujocoRobot:
         self._ground = MECANUM.twist((w[0] * (1 - s[0]), w[1] * (1 - s[1]),
                                       w[2] * (1 - s[2]), w[3] * (1 - s[3])))
 
-    def _drive_base(self) -> None:
+    def _drive_step(self) -> None:
+        """One physics step of the drives: the base's world-frame velocity ramped toward the
+        commanded twist, the lift's setpoint toward its target (``sim.drive_limits``)."""
         vx, vy, wz = self._ground
         yaw = self.data.qpos[self._base_q + 2]
         c, s = math.cos(yaw), math.sin(yaw)
+        h = float(self.model.opt.timestep)
+        ramp = BASE_RAMP_LOADED if self._loaded else BASE_RAMP
+        self._delivered = toward(self._delivered, (c * vx - s * vy, s * vx + c * vy), ramp * h)
         ctrl = self.data.ctrl
-        ctrl[self._drive[0]] = c * vx - s * vy
-        ctrl[self._drive[1]] = s * vx + c * vy
+        ctrl[self._drive[0]] = self._delivered[0]
+        ctrl[self._drive[1]] = self._delivered[1]
         ctrl[self._drive[2]] = wz
+        lift = self._arm_act[0]
+        ctrl[lift] = toward_scalar(float(ctrl[lift]), self._lift_goal, LIFT_RAMP * h)
 
     def _meter_base(self, period: float) -> None:
         """Every encoder period: the lift's true speed, the payload test and the base's true

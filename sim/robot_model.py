@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import mujoco
 
 from primitives.robot import ArmJoint, RobotDescription
+from sim.drive_limits import BASE_RAMP, BASE_RAMP_LOADED, LIFT_RAMP
 
 __all__ = [
     "ARM_JOINTS",
@@ -154,6 +155,9 @@ DESCRIPTION = RobotDescription(
     max_base_speed=MAX_SPEED,
     max_base_yaw_rate=MAX_YAW_RATE,
     hand_mass=HAND_MASS,
+    max_base_accel=BASE_RAMP,
+    max_base_accel_loaded=BASE_RAMP_LOADED,
+    max_lift_speed=LIFT_RAMP,
 )
 
 

@@ -46,6 +46,11 @@ __all__ = ["BookEstimate", "MotionPlayer", "PlannedSegment", "TickResult", "plan
 
 SHOULDER_ABOVE_WRIST = 0.20  # the IK's posture: shoulder this high above the wrist
 BASE_SPEED_MARGIN = 1.6  # base cruise speed = distance / duration × this
+#: The share of the drives' limits (``RobotDescription.max_*``) a motion is planned to: a
+#: base distance ramps up and brakes at this share of the loaded acceleration, a joint path
+#: is stretched in time until its lift moves at most this share of the lift's speed.
+LIMIT_SHARE = 0.8
+BASE_ACCEL = 0.2  # m/s², a base distance's ramp on a robot that states no limit
 TRAJECTORY_SHARE = 0.85
 MAX_JOINT_STEP = 0.15  # rad between waypoints: more means the IK changed branch
 #: Guarded insertion: a touching finger deflected more than this (rad) from its target was
@@ -133,6 +138,7 @@ class _Live:
     ticks: int = 0
     base_from: tuple[float, float, float] = (0.0, 0.0, 0.0)
     base_done: bool = True
+    base_speed: float = 0.0  # the base distance's commanded speed (m/s), ramped
     close_targets: list[float] = field(default_factory=list)
     close_stopped: list[bool] = field(default_factory=list)
     squeezing: bool = False
@@ -153,6 +159,30 @@ class _Live:
 
 def plan_failure(message: str) -> str:
     return f"plan: {message}"
+
+
+def _smoothstep(s: float) -> float:
+    s = min(1.0, max(0.0, s))
+    return s * s * (3.0 - 2.0 * s)
+
+
+def _stow_path(a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], n: int
+               ) -> list[tuple[float, ...]]:
+    """A joint-space move to the folded arm in ``n`` waypoints, folded at the higher of the
+    two lift heights: lowering, the arm folds first and the lift goes down after; rising,
+    the lift goes up first. Folding while the lift goes down swept the hand down through
+    the desk in front (the demo's RELEASE: the lift held up 4 cm by the desk, then falling
+    at 0.33 m/s when the hand slid off). The first joint is the lift."""
+    down = b[0] < a[0]
+    out = []
+    for k in range(1, n + 1):
+        s = k / n
+        fold, lift = (_smoothstep(2 * s), _smoothstep(2 * s - 1)) if down else \
+            (_smoothstep(2 * s - 1), _smoothstep(2 * s))
+        q = a + fold * (b - a)
+        q[0] = a[0] + lift * (b[0] - a[0])
+        out.append(tuple(float(v) for v in q))
+    return out
 
 
 def _pinch(touching: Sequence[bool]) -> tuple[bool, ...]:
@@ -354,13 +384,24 @@ class MotionPlayer:
         return HandPose.of(p, hand_frame(0.0, kf.pitch, kf.roll))
 
     def plan_arm(self, kf: Keyframe, q0: Sequence[float]) -> list[tuple[float, ...]] | None:
-        """The joint path of ``kf`` from ``q0``; None (and :attr:`message`) when out of reach."""
-        desc = self.robot.description
+        """The joint path of ``kf`` from ``q0``; None (and :attr:`message`) when out of reach.
+        A path whose lift would outrun :data:`LIMIT_SHARE` of the lift's rated speed is planned
+        again over more waypoints (the keyframe then takes longer than its duration)."""
         n = max(1, int(TRAJECTORY_SHARE * kf.duration / self.dt))
-        if kf.frame is Frame.STOWED:  # a joint-space move to the folded arm
-            a, b = np.asarray(q0, dtype=float), np.asarray(desc.arm_stowed, dtype=float)
-            return [tuple(float(v) for v in a + (k / n) ** 2 * (3 - 2 * k / n) * (b - a))
-                    for k in range(1, n + 1)]
+        path = self._plan_arm(kf, q0, n)
+        limit = LIMIT_SHARE * self.robot.description.max_lift_speed * self.dt
+        if path and limit > 0.0:
+            fastest = max(abs(b[0] - a[0]) for a, b in zip([tuple(q0)] + path, path))
+            if fastest > limit:
+                path = self._plan_arm(kf, q0, math.ceil(n * fastest / limit))
+        return path
+
+    def _plan_arm(self, kf: Keyframe, q0: Sequence[float], n: int
+                  ) -> list[tuple[float, ...]] | None:
+        desc = self.robot.description
+        if kf.frame is Frame.STOWED:
+            return _stow_path(np.asarray(q0, dtype=float),
+                              np.asarray(desc.arm_stowed, dtype=float), n)
         start = tool_pose(desc, q0)
         goal = self.goal_pose(kf, start)
         if goal is None:
@@ -398,11 +439,16 @@ class MotionPlayer:
                    lift.upper)
         return [pref] + [0.0] * (self._n_arm - 1)
 
+    def _ticks(self, kf: Keyframe, path: Sequence[tuple[float, ...]]) -> int:
+        """A step's ticks: its keyframe's duration, or longer when its path was stretched
+        (the path is :data:`TRAJECTORY_SHARE` of the step, the rest lets the arm settle)."""
+        return max(1, round(kf.duration / self.dt), math.ceil(len(path) / TRAJECTORY_SHARE))
+
     def _begin(self, step: Step) -> bool:
         if isinstance(step, PlannedSegment):
             kf = step.keyframe
             live = _Live(kf, self._planned_q, list(step.arm_path), self._hand_target,
-                         step.base_back, max(1, round(kf.duration / self.dt)))
+                         step.base_back, self._ticks(kf, step.arm_path))
             if not step.arm_path and not step.base_back and step.hand_after == step.hand_before:
                 live.n_ticks = 1
             if step.hand_after != self._hand_target:
@@ -413,7 +459,7 @@ class MotionPlayer:
             if path is None:
                 return False
             live = _Live(kf, self._planned_q, path, self._hand_target, kf.base_back,
-                         max(1, round(kf.duration / self.dt)))
+                         self._ticks(kf, path))
             if kf.hand is Hand.OPEN:
                 self._grip = ()
                 self.set_hand_target(self.robot.description.hand_open)
@@ -469,6 +515,14 @@ class MotionPlayer:
             # not played, so the way back starts here).
             live.landed = True
             del live.arm_path[min(live.progress, len(live.arm_path) - 1) + 1:]
+            # The surface holds the weight the integral term was lifting: the arm is held
+            # where it is measured, so the hand opening later does not let the servos spring
+            # up by that term (0.33 m/s at the lift in the demo's RELEASE).
+            q = tuple(float(v) for v in robot.arm_state().positions)
+            live.arm_path[-1:] = [q]
+            self._planned_q = q
+            self._bias[:] = 0.0
+            robot.set_arm_targets(q)
 
     def _guard_insertion(self, live: _Live) -> None:
         """Slide the fingers in beside the book without pushing anything. A finger pushed
@@ -532,7 +586,8 @@ class MotionPlayer:
         lateral = -s * dx + c * dy
         dyaw = math.atan2(math.sin(odo.yaw - yaw0), math.cos(odo.yaw - yaw0))
         remaining = goal - along
-        if (abs(remaining) < 0.002 and live.ticks >= live.n_ticks // 2) \
+        if (abs(remaining) < 0.002 and live.base_speed < 0.01  # braked: no step to rest
+                and live.ticks >= live.n_ticks // 2) \
                 or live.ticks > 3 * live.n_ticks:  # stuck: end it, the checks will tell
             self.robot.set_base_twist(0.0, 0.0, 0.0)
             live.base_done = True
@@ -542,7 +597,12 @@ class MotionPlayer:
                 self._hold = live.hold
             return
         vmax = BASE_SPEED_MARGIN * abs(goal) / live.keyframe.duration
-        v = max(-vmax, min(vmax, 2.0 * remaining))
+        # ramped up and braked on the square-root law within the loaded acceleration limit
+        accel = LIMIT_SHARE * (self.robot.description.max_base_accel_loaded or BASE_ACCEL)
+        speed = min(vmax, live.base_speed + accel * self.dt,
+                    math.sqrt(2.0 * accel * abs(remaining)))
+        live.base_speed = speed
+        v = math.copysign(speed, remaining)
         self.robot.set_base_twist(-v, -2.0 * lateral, -2.0 * dyaw)
 
     def _hold_base(self, pose: tuple[float, float, float]) -> None:
