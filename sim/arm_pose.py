@@ -17,7 +17,7 @@ import numpy.typing as npt
 from primitives.arm_kinematics import HandPose, solve_ik
 from primitives.world_map import Pose2D
 from sim.mujoco_robot import MujocoRobot
-from sim.robot_model import ARM_JOINTS, HAND_CAMERA
+from sim.robot_model import HAND_CAMERA
 
 __all__ = ["face_book", "look_at_book", "place_base", "solve_hand_pose"]
 
@@ -89,9 +89,7 @@ def look_at_book(robot: MujocoRobot, book_id: str, distance: float,
     z = np.array([0.0, 0.0, 1.0])
     y = np.cross(z, x)
     q = solve_hand_pose(robot, cam_pos, np.stack([x, y, z], axis=1))
-    q_adr = [m.joint(n).qposadr[0] for n in ARM_JOINTS]
-    d.qpos[q_adr] = q
-    robot.set_arm_targets(q.tolist())
+    robot.place_arm(q.tolist())
     robot.step(settle)
     hand = m.body("link_wrist_roll").id
     got = d.xpos[hand] + d.xmat[hand].reshape(3, 3) @ np.asarray(HAND_CAMERA)

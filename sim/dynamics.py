@@ -1,5 +1,5 @@
 """The meter of the robot's dynamics (issue 16: lift ≤ 0.15 m/s; base acceleration ≤ 0.5 m/s²,
-≤ 0.3 with a book): measured, not yet limited (docs/decisions.md, "Issue 16 (session 7)").
+≤ 0.3 with a book): what the physics did, beside the drives that limit it (``sim.drive_limits``).
 
 :class:`DynamicsMeter` measures what the physics did, from MuJoCo's true velocities: the lift's
 speed and the base's linear acceleration (world frame, at its centre) over

@@ -306,6 +306,16 @@ class MujocoRobot:
         self._enc_count = 0
         self.dynamics.teleported()
 
+    def place_arm(self, q: Sequence[float]) -> None:
+        """Put the arm at joints ``q`` by hand, at rest, its servos holding there (tests and
+        scene set-ups): the lift's drive starts from there, not from where it was."""
+        d = self.data
+        d.qpos[self._arm_q] = np.asarray(list(q), dtype=float)
+        d.qvel[self._arm_v] = 0.0
+        self._set_targets(q, self._arm_act, "arm")
+        self._lift_goal = float(d.ctrl[self._arm_act[0]])
+        mujoco.mj_forward(self.model, d)
+
     def wheel_slip(self) -> tuple[float, ...]:
         """The current per-wheel slip ratios (ground truth of the slip fault)."""
         return tuple(float(s) for s in self._slip)

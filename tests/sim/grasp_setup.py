@@ -15,7 +15,7 @@ from primitives.world_map import Pose2D
 from sim.arm_pose import place_base
 from sim.faults import WorldFaults
 from sim.mujoco_robot import MujocoRobot
-from sim.robot_model import ARM_JOINTS, HAND_JOINTS
+from sim.robot_model import HAND_JOINTS
 from sim.world import World
 
 __all__ = ["ApproachError", "Scene", "at_pregrasp", "book_in_hand", "drive_to", "shelf_state",
@@ -83,8 +83,7 @@ def at_pregrasp(world: World, seed: int, error: ApproachError = ApproachError(),
     sol = solve_ik(desc, goal, posture, posture=posture, posture_weights=[1, 0, 0, 0, 0, 0],
                    max_iterations=800)
     assert sol.converged, sol
-    d.qpos[[m.joint(j).qposadr[0] for j in ARM_JOINTS]] = sol.q
-    robot.set_arm_targets(sol.q)
+    robot.place_arm(sol.q)
     d.qpos[[m.joint(j).qposadr[0] for j in HAND_JOINTS]] = desc.hand_open
     robot.set_hand_targets(desc.hand_open)
     mujoco.mj_forward(m, d)
@@ -115,11 +114,11 @@ def shelf_state(robot: MujocoRobot) -> dict[str, tuple[float, float, float]]:
     return out
 
 
-def drive_to(robot: MujocoRobot, goal: Pose2D, *, speed: float = 0.6, accel: float = 0.8,
+def drive_to(robot: MujocoRobot, goal: Pose2D, *, speed: float = 0.6, accel: float = 0.2,
              dt: float = 0.02, tick: object = None, timeout: float = 60.0) -> float:
     """Drive the base to ``goal`` along a straight line on the *true* pose (a test driver, not
     MOVE_TO): turn toward the goal's heading while translating, full ``speed`` with an
-    ``accel`` ramp. ``tick`` (a callable) runs after every step. Returns the distance driven."""
+    ``accel`` ramp (under the drives' 0.27 m/s² with a book). ``tick`` (a callable) runs after every step. Returns the distance driven."""
     v = 0.0
     driven = 0.0
     t_end = robot.time + timeout

@@ -11,10 +11,12 @@ from sim.faults import OdometryBias, SensorNoise, WheelSlip, WorldFaults
 from sim.mujoco_robot import MujocoRobot
 from sim.world import World
 
-# Stated tolerance (docs/simulation.md): after 3 s of a constant twist the true pose is within
-# 2 cm and 0.01 rad of the exact integral of the command (the drive's time constant is ~13 ms).
+# Stated tolerance (docs/simulation.md): once up to speed, after 3 s of a constant twist the
+# true pose is within 2 cm and 0.01 rad of the exact integral of the command (the drive's time
+# constant is ~13 ms).
 TWIST_POS_TOL = 0.02
 TWIST_YAW_TOL = 0.01
+UP_TO_SPEED = 2.0  # s: the drive ramps at most 0.45 m/s² (sim.drive_limits) to 0.6 m/s
 
 
 def _integrate(start: Pose2D, twist: tuple[float, float, float], t: float) -> Pose2D:
@@ -39,8 +41,9 @@ def _err(a: Pose2D, b: Pose2D) -> tuple[float, float]:
 def test_base_follows_a_commanded_twist(ideal_robot: MujocoRobot) -> None:
     r = ideal_robot
     twist = (0.3, 0.1, 0.2)
-    start = r.true_pose()
     r.set_base_twist(*twist)
+    r.step(UP_TO_SPEED)
+    start = r.true_pose()
     r.step(3.0)
     pos_err, yaw_err = _err(r.true_pose(), _integrate(start, twist, 3.0))
     assert pos_err < TWIST_POS_TOL and yaw_err < TWIST_YAW_TOL, (pos_err, yaw_err)
@@ -55,12 +58,32 @@ def test_base_follows_a_commanded_twist(ideal_robot: MujocoRobot) -> None:
 
 def test_twist_is_clipped_to_the_limits(ideal_robot: MujocoRobot) -> None:
     r = ideal_robot
-    r.set_base_twist(5.0, 0.0, 9.0)
-    r.step(0.5)
+    # one at a time: 0.6 m/s while turning at 1.2 rad/s is 0.72 m/s² of centripetal
+    # acceleration, more than the drive's 0.45 (sim.drive_limits)
+    r.set_base_twist(5.0, 0.0, 0.0)
+    r.step(UP_TO_SPEED)
     b = r.model.joint("base_x").dofadr[0]
     speed = math.hypot(r.data.qvel[b], r.data.qvel[b + 1])
     assert abs(speed - r.description.max_base_speed) < 0.01
+    r.set_base_twist(0.0, 0.0, 9.0)
+    r.step(UP_TO_SPEED)
     assert abs(r.data.qvel[b + 2] - r.description.max_base_yaw_rate) < 0.01
+
+
+def test_the_drive_ramps_a_step_command(ideal_robot: MujocoRobot) -> None:
+    """A step to 0.6 m/s is ramped at 0.45 m/s² (issue 16's limit 0.5): after 0.5 s the
+    base is at about 0.225 m/s, not at the command, and the meter's peak is under the limit.
+    Control: the command itself is a step (the ramp is the drive's, not the caller's)."""
+    r = ideal_robot
+    r.set_base_twist(0.6, 0.0, 0.0)
+    r.step(0.5)
+    b = r.model.joint("base_x").dofadr[0]
+    speed = math.hypot(r.data.qvel[b], r.data.qvel[b + 1])
+    assert 0.18 < speed < 0.26, speed
+    assert r.dynamics.run.base_accel < 0.5
+    r.step(1.5)
+    speed = math.hypot(r.data.qvel[b], r.data.qvel[b + 1])
+    assert abs(speed - 0.6) < 0.01
 
 
 def test_ideal_odometry_tracks_truth(ideal_robot: MujocoRobot) -> None:
@@ -75,15 +98,16 @@ def test_with_slip_odometry_drifts_and_ground_truth_does_not(office: World) -> N
     slip = 0.15
     plan = WorldFaults(slip=WheelSlip(ratio=slip, spread=0.0), noise=SensorNoise())
     r = MujocoRobot(office, seed=3, faults=plan)
-    start = r.true_pose()
     r.set_base_twist(0.4, 0.0, 0.0)
+    r.step(UP_TO_SPEED)
+    start, odom0 = r.true_pose(), r.odometry()
     r.step(3.0)
     truth, odom = r.true_pose(), r.odometry()
     travelled = truth.x - start.x
     # The floor took 15 % of the wheel motion: the base really moved 85 % of the command ...
     assert abs(travelled - (1 - slip) * 0.4 * 3.0) < 0.02
     # ... while the encoders counted the full spin: odometry believes the commanded distance.
-    assert abs((odom.x - start.x) - 0.4 * 3.0) < 0.03
+    assert abs((odom.x - odom0.x) - 0.4 * 3.0) < 0.03
     drift, _ = _err(odom, truth)
     assert drift > 0.15
     # Same drive without slip: no drift.

@@ -36,7 +36,7 @@ def test_near_is_the_pregrasp_point(ideal_robot: MujocoRobot) -> None:
     target = r.world.target
     face_book(r, target, 0.76)
     assert ground_truth(r)["near"] is False
-    m, d = r.model, r.data
+    d = r.data
     body = r.book_body(target)
     rot = d.xmat[body].reshape(3, 3)
     n = rot[:, 0]
@@ -48,8 +48,7 @@ def test_near_is_the_pregrasp_point(ideal_robot: MujocoRobot) -> None:
     x = -n
     z = np.array([0.0, 0.0, 1.0])
     q = solve_hand_pose(r, pregrasp - x * back, np.stack([x, np.cross(z, x), z], axis=1))
-    d.qpos[[m.joint(j).qposadr[0] for j in ARM_JOINTS]] = q
-    r.set_arm_targets(q.tolist())
+    r.place_arm(q.tolist())
     r.step(0.3)
     assert ground_truth(r)["near"] is True
 
@@ -59,8 +58,7 @@ def _grasp_book_in_free_space(r: MujocoRobot) -> tuple[int, float]:
     closes. The book is held in place only until the fingers have closed."""
     m, d = r.model, r.data
     q = [0.3, 0.0, 0.0, 0.0, 0.0, 0.0]
-    d.qpos[[m.joint(j).qposadr[0] for j in ARM_JOINTS]] = q
-    r.set_arm_targets(q)
+    r.place_arm(q)
     r.step(0.3)
     site = m.site("tool").id
     tool, hx = d.site_xpos[site].copy(), d.site_xmat[site].reshape(3, 3)[:, 0].copy()

@@ -279,10 +279,13 @@ def test_move_to_gives_up_when_the_way_back_is_blocked_too(office: World,
         res = move.run(Call(1, "MOVE_TO", "TARGET_POS", {"shelves_left": 2}))
         assert res.outcome is Outcome.GIVEUP and not res.restored, res.message
         assert "way back is blocked" in res.message
-        # All motion stopped: the base stays where it gave up.
+        # All motion stopped: the base brakes (the drive's 0.45 m/s², a few mm) and stays.
         before = robot.true_pose()
         robot.step(0.5)
-        assert _error(robot.true_pose(), before)[0] < 0.005
+        stopped = robot.true_pose()
+        assert _error(stopped, before)[0] < 0.02
+        robot.step(0.5)
+        assert _error(robot.true_pose(), stopped)[0] < 0.001
     finally:
         robot.close()
 
