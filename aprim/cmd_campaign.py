@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -31,6 +32,7 @@ from spec.errors import Location, SpecError
 
 if TYPE_CHECKING:
     from campaigns.world_summary import WorldCampaignResult
+    from sim.campaign_faults import CampaignFaultRanges
     from spec.model import Mission
 
 __all__ = ["add_campaign"]
@@ -121,12 +123,14 @@ def _abstract_campaign(args: argparse.Namespace, mission: Mission, plan: Any,
 def _campaign_sim(args: argparse.Namespace) -> int:
     from backends.binding import load_binding
     from backends.bound import bind, find_binding
+    from backends.mujoco_campaign import default_ranges
     from planner.verification import verify
+    from sim.campaign_ranges_file import load_campaign_ranges
     from sim.world_loader import load_world, resolve_world_path
     from spec.bundled import resolve_mission_path
     from spec.loader import load_mission
 
-    for flag, given in (("--faults", args.faults), ("--replay-schedule", args.replay_schedule),
+    for flag, given in (("--replay-schedule", args.replay_schedule),
                         ("--junit", args.junit), ("--trace", args.trace)):
         if given:
             raise SpecError(Location("<arguments>"), flag, "not with --backend sim (its faults "
@@ -135,6 +139,9 @@ def _campaign_sim(args: argparse.Namespace) -> int:
     binding = load_binding(find_binding(mission, args.binding))
     world = load_world(resolve_world_path(args.world or binding.world_arg() or "office"))
     bind(mission, world, binding)  # every binding error now, located, before any run
+    # --faults: the ranges the runs' faults are drawn from; omitted fields as without it
+    ranges = (load_campaign_ranges(args.faults, default_ranges(binding)) if args.faults
+              else None)
     if args.rates_out:
         claim_output_file(args.rates_out, flag="--rates-out")
     v = verify(mission, unverified=args.unverified)
@@ -142,22 +149,22 @@ def _campaign_sim(args: argparse.Namespace) -> int:
         print(f"campaign refused: {v.reason}")
         return v.exit_code
     with _staged_out(args) as out:
-        return _sim_campaign(args, mission, world, binding, v, out)
+        return _sim_campaign(args, mission, world, binding, v, out, ranges)
 
 
 def _sim_campaign(args: argparse.Namespace, mission: Mission, world: Any, binding: Any,
-                  v: Any, out: Path | None) -> int:
+                  v: Any, out: Path | None, ranges: CampaignFaultRanges | None) -> int:
     from backends.mujoco_campaign import replay_run, run_sim_campaign
 
     if args.run_index is not None:
         r = replay_run(mission, world, args.seed, args.run_index, args.keep_faults, v,
-                       args.step_limit, binding, out=out)
+                       args.step_limit, binding, out=out, ranges=ranges)
         kept = [r.faults[k] for k in (r.kept if r.kept is not None else range(len(r.faults)))]
         if args.json:
             print(json.dumps({"run": r.index, "seed": r.seed, "world": r.world,
                               "status": r.status, "reason": r.reason, "clean": r.clean,
                               "steps": r.steps, "sim_seconds": r.sim_seconds,
-                              "faults_kept": kept,
+                              "faults_kept": kept, "fault_ranges_file": args.faults,
                               "out": args.out}, indent=2))
         else:
             print(f"run {r.index} (seed {r.seed}, world {r.world}): {r.status}: {r.reason} "
@@ -171,8 +178,12 @@ def _sim_campaign(args: argparse.Namespace, mission: Mission, world: Any, bindin
             if out is not None:
                 print(f"report: {Path(args.out) / 'report.html'}")
         return 0 if r.clean else 1
+    # everything a replay needs to draw the same world and faults (the binding decides the
+    # horizon, --faults the ranges)
     hint = (f"aprim campaign {mission.source} --backend sim --seed {args.seed}"
             + (f" --world {args.world}" if args.world else "")
+            + (f" --binding {shlex.quote(args.binding)}" if args.binding else "")
+            + (f" --faults {shlex.quote(args.faults)}" if args.faults else "")
             + (f" --step-limit {args.step_limit}" if args.step_limit else "")
             + (" --unverified" if args.unverified else ""))
     result = run_sim_campaign(mission, world, args.runs, args.seed, verification=v,
@@ -180,7 +191,8 @@ def _sim_campaign(args: argparse.Namespace, mission: Mission, world: Any, bindin
                               step_limit=args.step_limit,
                               progress=progress_bar(args.runs, "sim campaign", args.quiet,
                                                     args.verbose),
-                              replay_hint=hint, binding=binding, out=out, reports=args.reports)
+                              replay_hint=hint, binding=binding, out=out, reports=args.reports,
+                              ranges=ranges, ranges_file=args.faults)
     if out is not None:
         _write_sim_pages(out, result, mission, args.reports, args.quiet, args.out)
     if args.rates_out:
@@ -260,7 +272,12 @@ def add_campaign(sub: Subparsers) -> None:
                    help="sim, with --run-index: keep only these of the run's drawn faults")
     p.add_argument("--engine", choices=("local", "ray"), default="local",
                    help="local processes, or a Ray cluster (pip install 'aprim[ray]')")
-    p.add_argument("--faults", metavar="PLAN", help="fault plan file (default: 30%% Fail each)")
+    p.add_argument("--faults", metavar="FILE",
+                   help="abstract: a fault plan (kind: schedule, rates or random-schedules; "
+                   "default: 30%% Fail each); sim: the fault ranges every run's faults are "
+                   "drawn from (kind: sim-campaign, e.g. examples/campaigns/fidelity.yaml; "
+                   "default: the built-in ranges, docs/mission.md); a --run-index replay "
+                   "needs the campaign's file")
     p.add_argument("--unverified", action="store_true",
                    help="run even if the mission does not prove (marks every trace)")
     p.add_argument("--step-limit", type=positive_int, metavar="N",

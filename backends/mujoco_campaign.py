@@ -25,13 +25,14 @@ from campaigns.world_summary import WorldCampaignResult
 from planner.executor import Executor
 from planner.verification import Verification
 from sim.campaign_faults import CampaignFaultRanges, draw_run, fault_item_json, faults_of
+from sim.campaign_ranges_file import campaign_ranges_json
 from sim.world import World
 from spec.model import Mission
 
 if TYPE_CHECKING:
     from backends.mujoco_mission import StepMeasure
 
-__all__ = ["SimCampaignRun", "replay_run", "run_sim_campaign"]
+__all__ = ["SimCampaignRun", "default_ranges", "replay_run", "run_sim_campaign"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -98,13 +99,18 @@ def _dynamics(measures: tuple[StepMeasure, ...]) -> tuple[float, float, float]:
             max((m.peak_base_accel_loaded for m in measures), default=0.0))
 
 
-def _ranges(ranges: CampaignFaultRanges | None, binding: Binding | None) -> CampaignFaultRanges:
-    """The fault ranges, with fault times over the binding's ``campaign.horizon`` if it has one
-    (a 5 s mission must not have its faults drawn over a book mission's 90 s)."""
-    r = ranges or CampaignFaultRanges()
-    if binding is not None and binding.horizon is not None and ranges is None:
+def default_ranges(binding: Binding | None) -> CampaignFaultRanges:
+    """The built-in fault ranges, with fault times over the binding's ``campaign.horizon`` if
+    it has one (a 5 s mission must not have its faults drawn over a book mission's 90 s); a
+    ranges file's omitted fields take these (``--faults``, :mod:`sim.campaign_ranges_file`)."""
+    r = CampaignFaultRanges()
+    if binding is not None and binding.horizon is not None:
         r = replace(r, horizon=binding.horizon)
     return r
+
+
+def _ranges(ranges: CampaignFaultRanges | None, binding: Binding | None) -> CampaignFaultRanges:
+    return default_ranges(binding) if ranges is None else ranges
 
 
 def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
@@ -113,9 +119,12 @@ def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
                      progress: Progress | None = None,
                      ranges: CampaignFaultRanges | None = None,
                      replay_hint: str = "", binding: Binding | None = None,
-                     out: Path | None = None, reports: bool = False) -> WorldCampaignResult:
+                     out: Path | None = None, reports: bool = False,
+                     ranges_file: str | None = None) -> WorldCampaignResult:
     """Run ``runs`` simulated missions with random worlds and faults and summarise them; with
-    ``out``, keep every run's trace (and with ``reports`` its whole run directory) there."""
+    ``out``, keep every run's trace (and with ``reports`` its whole run directory) there.
+    ``ranges`` (None: :func:`default_ranges`) and the file they came from, ``ranges_file``,
+    are in the summary."""
     limit = step_limit or Executor(mission, verification=verification).step_limit
     fn = SimCampaignRun(mission, world, verification, limit, _ranges(ranges, binding), binding,
                         out=None if out is None else str(out), reports=reports)
@@ -142,18 +151,21 @@ def run_sim_campaign(mission: Mission, world: World, runs: int, seed: int, *,
             shrunk.append(shrink_faults(fn, r))
     return WorldCampaignResult(mission.name, "sim", tuple(results), seed, workers, engine,
                                seconds, rates, predicted, tuple(shrunk), replay_hint,
-                               requested=runs, lost=lost, partial=partial)
+                               requested=runs, lost=lost, partial=partial,
+                               fault_ranges=campaign_ranges_json(fn.ranges),
+                               fault_ranges_file=ranges_file)
 
 
 def replay_run(mission: Mission, world: World, seed: int, index: int,
                keep: tuple[int, ...] | None, verification: Verification,
                step_limit: int | None = None, binding: Binding | None = None,
-               out: Path | None = None) -> WorldRun:
+               out: Path | None = None, ranges: CampaignFaultRanges | None = None) -> WorldRun:
     """Campaign run ``index`` of campaign ``seed`` again (optionally with only ``keep``);
-    with ``out``, write its whole run directory (trace, recording, report.html) there."""
+    with ``out``, write its whole run directory (trace, recording, report.html) there.
+    ``ranges`` must be the campaign's (None: :func:`default_ranges`)."""
     from campaigns.chunk_runs import run_seeds
 
     limit = step_limit or Executor(mission, verification=verification).step_limit
-    fn = SimCampaignRun(mission, world, verification, limit, _ranges(None, binding), binding,
+    fn = SimCampaignRun(mission, world, verification, limit, _ranges(ranges, binding), binding,
                         single_out=None if out is None else str(out))
     return fn(index, run_seeds(seed, index, index + 1)[0], keep)

@@ -32,6 +32,10 @@ class WorldCampaignResult:
     requested: int = 0       # runs asked for (``runs`` holds those that finished)
     lost: tuple[int, ...] = ()   # run indices whose worker died twice (exit code 1)
     partial: bool = False    # interrupted (Ctrl-C): exit code 130
+    #: the fault ranges the runs were drawn from (``sim.campaign_ranges_file``'s JSON) and the
+    #: ``--faults`` file they were read from (None: the built-in ranges)
+    fault_ranges: dict[str, Any] | None = None
+    fault_ranges_file: str | None = None
 
     @property
     def n(self) -> int:
@@ -123,6 +127,7 @@ class WorldCampaignResult:
             "seconds": self.seconds,
             "requested": self.requested or self.n, "lost": list(self.lost),
             "partial": self.partial,
+            "fault_ranges_file": self.fault_ranges_file, "fault_ranges": self.fault_ranges,
             "shrunk": [{"signature": list(s.signature), "run": s.run.index, "seed": s.run.seed,
                         "keep": list(s.keep), "faults": [s.run.faults[k] for k in s.keep],
                         "reason": s.run.reason, "tests": s.tests, "command": self.command(s)}
@@ -148,6 +153,17 @@ class WorldCampaignResult:
                 + ("" if not other else
                    "; not GOAL although possible: runs " + ", ".join(map(str, other))))
 
+    def _ranges_line(self) -> list[str]:
+        """The ``--faults`` file's ranges (none without one: the built-in ranges)."""
+        r = self.fault_ranges
+        if self.fault_ranges_file is None or r is None:
+            return []
+        gap = "on" if r["appearance"] is not None else "off"
+        return [f"fault ranges from {self.fault_ranges_file}: slip {r['slip'][0]:g}..."
+                f"{r['slip'][1]:g}, obstacle {r['obstacle']:g}, absent {r['absent']:g}, "
+                f"moved {r['moved']:g}, forced 0..{r['max_forced']} (Give up "
+                f"{r['forced_giveup']:g}), horizon {r['horizon']:g} s, appearance gap {gap}"]
+
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2)
 
@@ -163,6 +179,7 @@ class WorldCampaignResult:
         lines += [
             f"campaign {self.mission} on {self.backend}: {self.n} runs, seed {self.seed}, "
             f"{self.workers} worker(s), engine {self.engine}",
+            *self._ranges_line(),
             "outcomes: " + ", ".join(f"{k} {v}" for k, v in
                                      sorted(Counter(r.status for r in self.runs).items())),
             f"GOAL rate {self.goal_rate:.3f} (95% CI {lo:.3f}..{hi:.3f})"

@@ -60,7 +60,7 @@ from spec.yaml_fields import Fields
 from spec.yaml_source import YMap, YNode, YScalar, parse_yaml, read_yaml_file
 
 __all__ = ["SimFaults", "check_against_world", "load_sim_faults", "parse_sim_faults",
-           "sim_faults_from_json", "sim_faults_to_json"]
+           "read_appearance", "sim_faults_from_json", "sim_faults_to_json"]
 
 KIND = "sim-faults"
 
@@ -107,9 +107,10 @@ def _section(f: Fields, key: str) -> Fields | None:
     return Fields(node, f.sub(key))
 
 
-def _appearance(top: Fields) -> AppearanceGap:
-    """The ``appearance`` block: omitted fields keep their defaults, ``false`` turns the
-    whole gap (or one part of it) off; every value is capped (docs/simulation.md)."""
+def read_appearance(top: Fields) -> AppearanceGap:
+    """The ``appearance`` block of ``top`` (a sim fault plan's or a campaign ranges file's):
+    omitted fields keep their defaults, ``false`` turns the whole gap (or one part of it) off;
+    every value is capped (docs/simulation.md)."""
     node = top.raw("appearance")
     if node is None:
         return AppearanceGap()
@@ -221,7 +222,7 @@ def _build(node: YNode, source: str) -> SimFaults:
         forced.append(ForcedFailure(fo.num("at", lo=0.0), "fail" if outcome == "fail"
                                     else "giveup"))
         fo.finish()
-    appearance = _appearance(top)
+    appearance = read_appearance(top)
     top.finish()
     full = WorldFaults(slip, plan.bias, noise, tuple(cameras), tuple(obstacles), target,
                      tuple(pushes), appearance)
