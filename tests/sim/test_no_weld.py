@@ -28,7 +28,8 @@ ALLOWED_STATE_WRITERS = {
     ("sim/mujoco_robot.py", "_wake"): "wakes a book teleported by a TargetFault",
     ("sim/mujoco_robot.py", "_place_obstacle"): "ObstacleAppears (mocap obstacle, not a book)",
     ("sim/arm_pose.py", "place_base"): "test/snapshot tool: base joints only",
-    ("sim/arm_pose.py", "look_at_book"): "test/snapshot tool: arm joints only",
+    ("sim/mujoco_robot.py", "place_arm"):
+        "test/snapshot tool: arm joints only, its drives' set-points with them",
     ("sim/vision_bench_views.py", "_pose_camera"):
         "detection-benchmark views: base and arm joints only, never a book",
     ("sim/vision_bench_views.py", "_set_arm_velocity"):

@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.slow
 
 #: smaller counts for the long commands (the only edits made to the README's text)
-SMALLER = {"10000": "300", "2000": "200", "50": "1", "20": "1"}
+SMALLER = {"10000": "300", "2000": "200", "100": "1", "50": "1", "20": "1"}
 
 #: per command (its first words): the exit code it must give and the files it must write
 EXPECT: list[tuple[str, tuple[int, ...], tuple[str, ...]]] = [
@@ -44,6 +44,8 @@ EXPECT: list[tuple[str, tuple[int, ...], tuple[str, ...]]] = [
      ("runs/campaign/campaign.html", "runs/campaign/campaign.json",
       "runs/campaign/runs/run-0000/trace.jsonl")),
     ("aprim campaign --backend sim --runs 1 --rates-out", (0, 1), ("measured.yaml",)),
+    ("aprim campaign --backend sim --faults examples/campaigns/fidelity.yaml", (0, 1),
+     ("runs/fidelity/campaign.json",)),
     ("aprim campaign book_fetch --runs 200 --out", (0,), ("runs/c/campaign.html",)),
     ("aprim campaign", (0,), ()),
     ("aprim replay", (0,), ()),
