@@ -162,6 +162,7 @@ def plan_failure(message: str) -> str:
 
 
 def _smoothstep(s: float) -> float:
+    """3s² − 2s³ of ``s`` clamped to [0, 1]: 0 to 1 with zero slope at both ends."""
     s = min(1.0, max(0.0, s))
     return s * s * (3.0 - 2.0 * s)
 
@@ -411,8 +412,7 @@ class MotionPlayer:
         path: list[tuple[float, ...]] = []
         q = tuple(q0)
         for k in range(1, n + 1):
-            s = k / n
-            s = s * s * (3.0 - 2.0 * s)  # smoothstep: no jerk at either end
+            s = _smoothstep(k / n)  # no jerk at either end
             last = k == n
             sol = solve_ik(desc, interpolate(start, goal, s), q, posture=posture,
                            posture_weights=weights, posture_gain=0.05, settle_posture=False,
