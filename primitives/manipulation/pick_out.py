@@ -27,6 +27,7 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 import numpy.typing as npt
 
@@ -52,12 +53,20 @@ from primitives.robot import CameraImage, Robot, RobotDescription
 from primitives.world_map import Pose2D
 from spec.expr import Value
 
-__all__ = ["BookSource", "PickOut", "SpineView", "estimate_ahead", "view_fill"]
+__all__ = ["BookSource", "PickOut", "SpineView", "estimate_ahead", "view_fill", "view_match"]
 
 BookSource = BookEstimate | Callable[[], BookEstimate | None] | None
 
 #: After the pull the spine must fill at least this share of what it filled when gripped.
 CAMERA_FILL_RATIO = 0.45
+#: After a hand-empty restore the hand camera's view must match the one the pick started
+#: from at least this well (normalised cross-correlation of the frame's centre, blurred grey):
+#: the book back in its gap scores 0.99, an empty gap 0.24–0.32 (seed 8's fidelity run 64).
+RESTORED_VIEW_MATCH = 0.7
+#: A grip whose pads reach less than this behind the spine is not pulled (m). The planned
+#: depth is 3.5–5.8 cm; an insertion a finger stopped on the spine's edge grips the corner
+#: and the book tips out of it once it leaves the board (seed 8's fidelity run 64: 0.4 cm).
+MIN_GRIP_DEPTH = 0.02
 COLOUR_DISTANCE = 45.0
 SETTLE_S = 0.4
 #: Restore: the base is driven back to its start pose (odometry) until within these ...
@@ -120,6 +129,23 @@ def view_fill(img: CameraImage, colour: tuple[float, float, float],
     return float(near.mean())
 
 
+def view_match(before: CameraImage, after: CameraImage) -> float:
+    """How well ``after`` shows what ``before`` did: the best normalised cross-correlation of
+    ``before``'s centre (half the height, 30 % of the width; grey, blurred against noise) over
+    ``after``'s centre band, so a few pixels' shift from the restore's residual error costs
+    nothing. Gain and offset changes (exposure, lighting) do not change it."""
+    def grey(img: CameraImage) -> npt.NDArray[np.uint8]:
+        g = cv2.cvtColor(np.ascontiguousarray(img.pixels), cv2.COLOR_RGB2GRAY)
+        return np.asarray(cv2.GaussianBlur(g, (5, 5), 0), dtype=np.uint8)
+    a, b = grey(before), grey(after)
+    h, w = a.shape
+    patch = a[int(h * 0.25):int(h * 0.75), int(w * 0.35):int(w * 0.65)]
+    window = b[int(h * 0.15):int(h * 0.85), int(w * 0.25):int(w * 0.75)]
+    if float(patch.std()) < 1.0:  # a featureless view says nothing either way
+        return 1.0
+    return float(cv2.matchTemplate(window, patch, cv2.TM_CCOEFF_NORMED).max())
+
+
 def _lift_over_base_moves(steps: Sequence[Step]) -> list[Step]:
     """``steps`` with each base distance wrapped in a small raise and lower of the hand
     (:data:`BOOK_CLEAR_LIFT`), so a held book is not pushed end-on along its board."""
@@ -172,6 +198,7 @@ class PickOut(ActionPrimitive):
         self._start_hand: tuple[float, ...] = ()
         self._start_pose: Pose2D | None = None
         self._view: SpineView | None = None
+        self._start_frame: CameraImage | None = None
         self.keyframes_done: list[str] = []
 
     # ------------------------------------------------------------------ hooks
@@ -188,6 +215,9 @@ class PickOut(ActionPrimitive):
         self._start_arm = tuple(r.arm_state().positions)
         self._start_hand = tuple(r.hand_state().positions)
         self._start_pose = r.odometry()
+        # what the hand camera sees of the spine from the pre-grasp pose: a hand-empty Fail
+        # must see it again there before it claims the start state
+        self._start_frame = r.camera_image("hand") if self.camera_check else None
         self._player = MotionPlayer(r, book=self.book, dt=self.dt, geometry=self.geometry)
         self._player.load(self.motion)
 
@@ -263,7 +293,26 @@ class PickOut(ActionPrimitive):
         if not base_ok or not joints_ok:
             self.robot.set_base_twist(0.0, 0.0, 0.0)
             return Status.GIVEUP
+        if not still_held and not self._book_back_in_view():
+            return Status.GIVEUP
         return None
+
+    def _book_back_in_view(self) -> bool:
+        """After a hand-empty restore, back at the pre-grasp pose: does the hand camera see
+        what it saw when the pick started? A book that fell out of the shelf leaves its gap
+        (seed 8's fidelity run 64): the start state is not restored, so the Fail is a Give up.
+        True when there is nothing to compare (camera check off, a dropped frame)."""
+        start = self._start_frame
+        now = self.robot.camera_image("hand") if start is not None else None
+        if start is None or now is None:
+            return True
+        match = view_match(start, now)
+        if match < RESTORED_VIEW_MATCH:
+            self._message += (f"; restore: the hand camera does not see the book back in its gap "
+                              f"(the view matches the start's {match:.2f}, "
+                              f"at least {RESTORED_VIEW_MATCH} needed)")
+            return False
+        return True
 
     def _pose_error(self) -> tuple[float, float, float]:
         """The start pose in the base frame now (x forward, y left, m) and the heading error."""
@@ -334,6 +383,12 @@ class PickOut(ActionPrimitive):
 
     def _expect(self, kf: Keyframe) -> Status:
         gm = self.grasp_monitor
+        player = self._player
+        if kf.stop_on_touch and player is not None and player.insert_depth() < MIN_GRIP_DEPTH:
+            self._message = (f"the fingers stopped {player.insert_depth() * 100:.1f} cm behind "
+                             f"the spine after {kf.name}: too shallow to grip "
+                             f"(at least {MIN_GRIP_DEPTH * 100:.0f} cm)")
+            return Status.FAIL
         if kf.expect is Expect.GRASPED:
             report = gm.engage()
             if not report.held:

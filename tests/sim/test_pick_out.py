@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from primitives.base import Call
+from primitives.manipulation import pick_out
 from primitives.manipulation.motions import HandGeometry
 from primitives.manipulation.pick_out import PickOut
 from sim.faults import TargetFault, WorldFaults
@@ -104,20 +105,47 @@ def test_a_finger_meeting_the_neighbour_gives_way_and_the_grip_stays_deep(office
     assert trial.neighbour_move < NEIGHBOUR_MOVE
 
 
-def test_no_book_there_fails_with_the_hand_restored(office: World) -> None:
-    """The target is taken away just before the pick: the hand closes on nothing, PICK_OUT
-    says Fail, and the arm and fingers are back where they started."""
+def test_no_book_there_gives_up_with_the_hand_restored(office: World) -> None:
+    """The target is taken away 0.5 s into the pick: the hand closes on nothing and the arm
+    and fingers go back where they started. But the start state had the book in front of the
+    hand, and the hand camera now sees its gap empty: the Fail cannot claim a restore, so it is
+    a Give up (seed 8's fidelity run 64: a book that fell out of the shelf was reported a
+    restored Fail). The control is the next test: the book left in its gap, a restored Fail."""
     faults = WorldFaults(slip=WorldFaults.ideal().slip, noise=WorldFaults.ideal().noise,
-                       target=TargetFault("absent", at=0.5))
+                         target=TargetFault("absent", at=0.5))
     scene = at_pregrasp(office, 0, faults=faults)
     r = scene.robot
     arm0, hand0 = r.arm_state().positions, r.hand_state().positions
     result = PickOut(r, scene.book).run(Call(4, "PICK_OUT", "TARGET"))
-    assert result.outcome.value == "fail" and result.restored
+    assert result.outcome.value == "giveup", result.message
     assert "no grasp" in result.message or "feels nothing" in result.message, result.message
+    assert "does not see the book back in its gap" in result.message, result.message
     assert max(abs(a - b) for a, b in zip(r.arm_state().positions, arm0)) < JOINT_RESTORE
     assert max(abs(a - b) for a, b in zip(r.hand_state().positions, hand0)) < 0.05
     assert ground_truth(r)["holding"] is False
+
+
+def test_a_shallow_grip_fails_before_the_pull_and_the_book_is_seen_back(
+        office: World, monkeypatch: pytest.MonkeyPatch) -> None:
+    """An insertion that stops short of ``MIN_GRIP_DEPTH`` is not gripped and pulled (run 64:
+    fingers stopped on the spine's edge gripped its corner, and the book tipped out of them once
+    it left the board). Planted here by asking for more depth than any plan reaches: PICK_OUT
+    fails before closing, backs out, and sees the book back in its gap, so the Fail is
+    restored; no book moved."""
+    monkeypatch.setattr(pick_out, "MIN_GRIP_DEPTH", 0.10)
+    scene = at_pregrasp(office, 0)
+    r = scene.robot
+    before = shelf_state(r)
+    arm0 = r.arm_state().positions
+    result = PickOut(r, scene.book).run(Call(4, "PICK_OUT", "TARGET"))
+    assert result.outcome.value == "fail" and result.restored, result.message
+    assert "too shallow to grip" in result.message, result.message
+    assert "does not see" not in result.message, result.message
+    assert max(abs(a - b) for a, b in zip(r.arm_state().positions, arm0)) < JOINT_RESTORE
+    after = shelf_state(r)
+    for book, (x, y, yaw) in before.items():
+        assert math.hypot(after[book][0] - x, after[book][1] - y) < SHELF_RESTORE, book
+        assert abs(after[book][2] - yaw) < SHELF_RESTORE_YAW, book
 
 
 def test_hand_geometry_matches_the_robot_model() -> None:
