@@ -1,9 +1,14 @@
-"""Issue 16: the contract violations of the 50-run sim campaign (seed 8), replayed.
+"""Issue 16: contract violations the sim campaigns found, replayed.
 
 - Run 48: the guarded close left a weak grip (thumb 15 N, the fingers opposite 8 and 5 N) on
   a 0.26 m book; it slid out of the hand during the pull and PICK_OUT's restore left the book
   pushed 27 mm deeper into the shelf (``near`` false after a Fail). The grip is now firmed up to
-  force floors after the close (``SqueezePlan``).
+  force floors after the close (``SqueezePlan``). Its control (the replay without the firm-up)
+  stopped reproducing the weak grip after session 6's MOVE_TO changes and was a non-strict xfail
+  that could not fail; it was removed in session 9 (docs/decisions.md).
+- The fidelity campaign's run 64 (seed 8, ``examples/campaigns/fidelity.yaml``): an insertion
+  stopped on the spine's edge, the grip held the corner, the book fell out of the shelf in the
+  back-off and the hand-empty Fail claimed a restore. Its test has a control.
 
 Run 47 (the book knocked out of the grip on the desk's edge during RELEASE's tip-up) needs 126 s
 of simulated mission before its RELEASE, too long for a test; its parts are covered by
@@ -13,6 +18,8 @@ campaign itself (``tests/sim/test_mission_campaign.py``).
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from backends.binding import load_binding
@@ -20,10 +27,13 @@ from backends.bound import find_binding
 from backends.mujoco_campaign import replay_run
 from campaigns.world_campaign import WorldRun
 from planner.verification import verify
-from primitives.manipulation.motion_player import MotionPlayer
+from primitives.manipulation import pick_out
+from sim.campaign_ranges_file import load_campaign_ranges
 from sim.world_loader import load_world, resolve_world_path
 from spec.bundled import resolve_mission_path
 from spec.loader import load_mission
+
+FIDELITY = Path(__file__).resolve().parents[2] / "examples" / "campaigns" / "fidelity.yaml"
 
 
 def _run_48_to_its_pick_out() -> WorldRun:
@@ -44,18 +54,38 @@ def test_run_48_the_grip_holds_through_the_pull() -> None:
     assert run.conformant, run.reason
 
 
+def _fidelity_run_64_to_its_pick_out() -> WorldRun:
+    mission = load_mission(resolve_mission_path("book_fetch"))
+    binding = load_binding(find_binding(mission, None))
+    world = load_world(resolve_world_path(binding.world_arg() or "office"))
+    ranges = load_campaign_ranges(FIDELITY)
+    return replay_run(mission, world, 8, 64, None, verify(mission), step_limit=5,
+                      binding=binding, ranges=ranges)
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason=(
-    "issue 16, session 6: after merging main (25 commits, among them MOVE_TO's sighting gate "
-    "and localisation changes) the replay of run 48 reaches its PICK_OUT differently and the "
-    "grip holds without the firm-up too (PICK_OUT ok in 12.9 s), so this control no longer "
-    "plants run 48's weak grip; not diagnosed which change. It needs a scene that reproduces "
-    "the weak grip directly (thumb 15 N, fingers opposite 8 and 5 N) instead of a replay"))
-def test_control_run_48_without_the_firm_up_loses_the_book(
-        monkeypatch: pytest.MonkeyPatch) -> None:
-    """The planted bug: the grip left as the position offsets made it (no firming up). The
-    same replay's PICK_OUT then loses the book in the pull, as the campaign found."""
-    monkeypatch.setattr(MotionPlayer, "_firm_up", lambda self, targets, state: False)
-    run = _run_48_to_its_pick_out()
+def test_fidelity_run_64_a_shallow_insertion_is_not_pulled() -> None:
+    """The fidelity campaign (seed 8), run 64, replayed to its first PICK_OUT (wheel slip, the
+    appearance gap): a finger stops the insertion on the spine's edge. PICK_OUT fails before
+    it closes and backs out; no book falls and the Fail is restored (the run stays a path of
+    the model)."""
+    run = _fidelity_run_64_to_its_pick_out()
     picks = [o for o in run.outcomes if o[1] == "PICK_OUT"]
     assert picks and picks[0][2] == "fail", run.outcomes
+    assert run.conformant, run.reason
+    assert run.restores and run.restored_ok, run.restores
+    assert run.dropped == (), run.dropped
+
+
+@pytest.mark.slow
+def test_control_fidelity_run_64_without_the_depth_floor_drops_the_book(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The planted bug: no floor on the insertion depth (the code before the fix). The same
+    replay grips the spine's corner, the book tips out of the fingers in the back-off and
+    falls out of the shelf; the restore's look sees the gap empty and gives up."""
+    monkeypatch.setattr(pick_out, "MIN_GRIP_DEPTH", 0.0)
+    run = _fidelity_run_64_to_its_pick_out()
+    picks = [o for o in run.outcomes if o[1] == "PICK_OUT"]
+    assert picks and picks[0][2] == "giveup", run.outcomes
+    assert run.dropped, "the book should have fallen"
+    assert run.conformant, run.reason  # the Give up is honest: nothing claimed restored
