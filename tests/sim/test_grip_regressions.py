@@ -8,7 +8,9 @@
   that could not fail; it was removed in session 9 (docs/decisions.md).
 - The fidelity campaign's run 64 (seed 8, ``examples/campaigns/fidelity.yaml``): an insertion
   stopped on the spine's edge, the grip held the corner, the book fell out of the shelf in the
-  back-off and the hand-empty Fail claimed a restore. Its test has a control.
+  back-off and the hand-empty Fail claimed a restore. A replay is tied to the exact motions of
+  the code it was found on (any change to planning draws other contacts), so the fix's lasting
+  test, with its control, is a scene: ``tests/sim/test_pick_out.py``'s head-on stop.
 
 Run 47 (the book knocked out of the grip on the desk's edge during RELEASE's tip-up) needs 126 s
 of simulated mission before its RELEASE, too long for a test; its parts are covered by
@@ -27,7 +29,6 @@ from backends.bound import find_binding
 from backends.mujoco_campaign import replay_run
 from campaigns.world_campaign import WorldRun
 from planner.verification import verify
-from primitives.manipulation import pick_out
 from sim.campaign_ranges_file import load_campaign_ranges
 from sim.world_loader import load_world, resolve_world_path
 from spec.bundled import resolve_mission_path
@@ -75,17 +76,3 @@ def test_fidelity_run_64_a_shallow_insertion_is_not_pulled() -> None:
     assert run.conformant, run.reason
     assert run.restores and run.restored_ok, run.restores
     assert run.dropped == (), run.dropped
-
-
-@pytest.mark.slow
-def test_control_fidelity_run_64_without_the_depth_floor_drops_the_book(
-        monkeypatch: pytest.MonkeyPatch) -> None:
-    """The planted bug: no floor on the insertion depth (the code before the fix). The same
-    replay grips the spine's corner, the book tips out of the fingers in the back-off and
-    falls out of the shelf; the restore's look sees the gap empty and gives up."""
-    monkeypatch.setattr(pick_out, "MIN_GRIP_DEPTH", 0.0)
-    run = _fidelity_run_64_to_its_pick_out()
-    picks = [o for o in run.outcomes if o[1] == "PICK_OUT"]
-    assert picks and picks[0][2] == "giveup", run.outcomes
-    assert run.dropped, "the book should have fallen"
-    assert run.conformant, run.reason  # the Give up is honest: nothing claimed restored

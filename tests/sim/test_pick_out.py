@@ -31,6 +31,7 @@ from tests.sim.grasp_setup import ApproachError, Scene, at_pregrasp, shelf_state
 JOINT_RESTORE = math.radians(1.0)  # issue 8's restore tolerance per joint, arm and fingers
 SHELF_RESTORE = 0.01  # m: after a Fail, every book of the row stands within this ...
 SHELF_RESTORE_YAW = math.radians(3.0)  # ... and this of where it stood (ground truth)
+HEAD_ON_PUSH = 0.025  # m: how far a head-on insertion stop may push the target (1.8 cm seen)
 NEIGHBOUR_MOVE = 0.02  # m: on a Success, no other book moved more than this
 TUNING_SEEDS = range(1000, 1040)  # the placements the pick was tuned on
 HELD_OUT_SEEDS = range(2000, 2040)  # placements never looked at while tuning
@@ -146,6 +147,38 @@ def test_a_shallow_grip_fails_before_the_pull_and_the_book_is_seen_back(
     for book, (x, y, yaw) in before.items():
         assert math.hypot(after[book][0] - x, after[book][1] - y) < SHELF_RESTORE, book
         assert abs(after[book][2] - yaw) < SHELF_RESTORE_YAW, book
+
+
+def test_a_head_on_stop_is_not_gripped_and_pulled(office: World) -> None:
+    """APPROACH's estimate 12 mm to the side (the appearance gap gave fidelity run 64 8 mm): a
+    fingertip meets the spine face head-on and the guarded insertion stops at once. PICK_OUT
+    fails before it closes, backs out, sees the book in its gap: a restored Fail, and the
+    mission's state is the start's (``near`` by ground truth). Not fixed: before the guard
+    stops, the thumb pushes the book 1.8 cm deeper into the shelf (docs/manipulation.md), so
+    the target is held to ``HEAD_ON_PUSH`` and its neighbours to ``SHELF_RESTORE``. The
+    control is the next test."""
+    scene = at_pregrasp(office, 0, ApproachError(left=-0.012))
+    r = scene.robot
+    before = shelf_state(r)
+    result = PickOut(r, scene.book).run(Call(4, "PICK_OUT", "TARGET"))
+    assert result.outcome.value == "fail" and result.restored, result.message
+    assert "too shallow to grip" in result.message, result.message
+    assert ground_truth(r)["near"] is True and ground_truth(r)["holding"] is False
+    after = shelf_state(r)
+    for book, (x, y, _yaw) in before.items():
+        moved = math.hypot(after[book][0] - x, after[book][1] - y)
+        assert moved < (HEAD_ON_PUSH if book == office.target else SHELF_RESTORE), book
+
+
+def test_control_without_the_depth_floor_the_head_on_grip_loses_the_book(
+        office: World, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The planted bug (the code before the floor): the same scene grips the spine's corner
+    and loses the book in the pull; the restore's look sees the gap wrong and gives up."""
+    monkeypatch.setattr(pick_out, "MIN_GRIP_DEPTH", 0.0)
+    scene = at_pregrasp(office, 0, ApproachError(left=-0.012))
+    result = PickOut(scene.robot, scene.book).run(Call(4, "PICK_OUT", "TARGET"))
+    assert result.outcome.value == "giveup", result.message
+    assert "lost the book" in result.message, result.message
 
 
 def test_hand_geometry_matches_the_robot_model() -> None:
