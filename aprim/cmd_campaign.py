@@ -248,7 +248,7 @@ def add_campaign(sub: Subparsers) -> None:
                        description="Run N seeded missions with random failures, on the "
                        "abstract backend (contract-faithful primitives, a fault plan) or in "
                        "MuJoCo (--backend sim: random worlds and faults drawn from the seed); "
-                       "report outcomes, the GOAL rate with its 95%% interval, edge coverage and "
+                       "report outcomes, the GOAL rate with its 95% interval, edge coverage and "
                        "shrunk violations with the command that replays each.")
     p.add_argument("mission", nargs="?", default="book_fetch",
                    help="mission file, or the name of a bundled mission (default: book_fetch)")

@@ -159,10 +159,11 @@ class WorldCampaignResult:
         if self.fault_ranges_file is None or r is None:
             return []
         gap = "on" if r["appearance"] is not None else "off"
+        forced = (f"forced 0..{r['max_forced']} (Give up {r['forced_giveup']:g})"
+                  if r["max_forced"] else "forced none")  # a Give up share of no forced outcome says nothing
         return [f"fault ranges from {self.fault_ranges_file}: slip {r['slip'][0]:g}.."
                 f"{r['slip'][1]:g}, obstacle {r['obstacle']:g}, absent {r['absent']:g}, "
-                f"moved {r['moved']:g}, forced 0..{r['max_forced']} (Give up "
-                f"{r['forced_giveup']:g}), horizon {r['horizon']:g} s, appearance gap {gap}"]
+                f"moved {r['moved']:g}, {forced}, horizon {r['horizon']:g} s, appearance gap {gap}"]
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2)

@@ -201,6 +201,7 @@ def test_the_summary_has_the_file_and_every_replay_carries_it(
     want = replace(CampaignFaultRanges(), max_forced=5, forced_giveup=0.0, horizon=20.0)
     assert {r for _, r, _ in seen} == {want}   # the binding's horizon, the file's rates
     assert "fault ranges from my ranges.yaml: slip 0..0.06, " in text
+    assert ", forced 0..5 (Give up 0), " in text
     summary = json.loads((in_tmp / "c" / "campaign.json").read_text())
     assert summary["fault_ranges_file"] == "my ranges.yaml"
     assert summary["fault_ranges"] == campaign_ranges_json(want)
@@ -236,3 +237,18 @@ def test_without_faults_the_summary_says_built_in_and_the_command_has_no_faults(
     assert summary["fault_ranges"] == campaign_ranges_json(
         replace(CampaignFaultRanges(), horizon=20.0))
     assert "--faults" not in summary["shrunk"][0]["command"]
+
+
+def test_no_forced_outcomes_reads_forced_none(
+        in_tmp: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """``max_forced: 0`` (the fidelity ranges): the line says so, not "forced 0..0 (Give up
+    0.1)", a share of Give ups among forced outcomes that cannot happen."""
+    seen: list[tuple[int, CampaignFaultRanges, tuple[int, ...] | None]] = []
+    monkeypatch.setattr(SimCampaignRun, "__call__", _stub(seen))
+    (in_tmp / "none.yaml").write_text("max_forced: 0\n")
+    _code(["campaign", str(DESK), "--backend", "sim", "--faults", "none.yaml",
+           "--runs", "2", "--seed", "4", "--out", "c", "-q"])
+    text = capsys.readouterr().out
+    assert ", forced none, " in text, text
+    assert "Give up 0.1" not in text, text
