@@ -180,8 +180,8 @@ def _sim_campaign(args: argparse.Namespace, mission: Mission, world: Any, bindin
         return 0 if r.clean else 1
     # everything a replay needs to draw the same world and faults (the binding decides the
     # horizon, --faults the ranges)
-    hint = (f"aprim campaign {mission.source} --backend sim --seed {args.seed}"
-            + (f" --world {args.world}" if args.world else "")
+    hint = (f"aprim campaign {shlex.quote(str(mission.source))} --backend sim --seed {args.seed}"
+            + (f" --world {shlex.quote(args.world)}" if args.world else "")
             + (f" --binding {shlex.quote(args.binding)}" if args.binding else "")
             + (f" --faults {shlex.quote(args.faults)}" if args.faults else "")
             + (f" --step-limit {args.step_limit}" if args.step_limit else "")
@@ -204,7 +204,8 @@ def _sim_campaign(args: argparse.Namespace, mission: Mission, world: Any, bindin
         print(result.summary_text())
         if args.rates_out:
             print(f"measured outcome rates written to {args.rates_out} "
-                  f"(aprim analyze {mission.source} --rates {args.rates_out})")
+                  f"(aprim analyze {shlex.quote(str(mission.source))} "
+                  f"--rates {shlex.quote(args.rates_out)})")
     return result.exit_code()
 
 

@@ -252,3 +252,23 @@ def test_no_forced_outcomes_reads_forced_none(
     text = capsys.readouterr().out
     assert ", forced none, " in text, text
     assert "Give up 0.1" not in text, text
+
+
+def test_the_replay_command_quotes_a_mission_path_with_a_space(
+        in_tmp: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """A mission in a folder with a space: the printed replay command, split as a shell
+    splits it, gives back the mission's path (it was pasted unquoted before)."""
+    seen: list[tuple[int, CampaignFaultRanges, tuple[int, ...] | None]] = []
+    monkeypatch.setattr(SimCampaignRun, "__call__", _stub(seen))
+    folder = in_tmp / "my missions"
+    folder.mkdir()
+    for f in DESK.parent.iterdir():
+        (folder / f.name).write_bytes(f.read_bytes())
+    mission = folder / DESK.name
+    _code(["campaign", str(mission), "--backend", "sim", "--runs", "3", "--seed", "4",
+           "--out", "c", "-q"])
+    capsys.readouterr()
+    summary = json.loads((in_tmp / "c" / "campaign.json").read_text())
+    argv = shlex.split(summary["shrunk"][0]["command"])
+    assert Path(argv[2]) == mission, argv
