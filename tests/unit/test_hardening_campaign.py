@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
+from tests.unit.child_signals import sigint_default
 
 from campaigns.worker_pool import run_tasks
 
@@ -70,7 +71,8 @@ def test_lost_runs_make_the_campaign_exit_1_with_its_summary() -> None:
 def _campaign(*args: str) -> subprocess.Popen[str]:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.Popen([sys.executable, "-m", "aprim", "campaign", *args], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=sigint_default)
 
 
 def _children(pid: int, want: int, timeout: float = 120.0) -> list[int]:

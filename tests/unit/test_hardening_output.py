@@ -18,6 +18,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from tests.unit.child_signals import sigint_default
 
 from aprim.cli import main
 from aprim.output_dir import (
@@ -186,7 +187,8 @@ def test_sigint_during_a_mujoco_run_leaves_no_run_directory(tmp_path: Path) -> N
 
     env = {**os.environ, "PYTHONPATH": str(ROOT), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
     p = subprocess.Popen([sys.executable, "-m", "aprim", "run", "--out", "sx"], cwd=tmp_path,
-                         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=sigint_default)
     deadline = time.monotonic() + 300
     while not any(tmp_path.glob(".sx.*.partial")) and time.monotonic() < deadline:
         time.sleep(0.2)  # the run has started writing into its staging directory
