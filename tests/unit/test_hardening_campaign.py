@@ -17,9 +17,9 @@ import time
 from pathlib import Path
 
 import pytest
-from tests.unit.child_signals import sigint_default
 
 from campaigns.worker_pool import run_tasks
+from tests.unit.child_signals import sigint_default
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = Path(__file__).resolve().parent / "data" / "tiny.yaml"

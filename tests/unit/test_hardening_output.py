@@ -18,7 +18,6 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from tests.unit.child_signals import sigint_default
 
 from aprim.cli import main
 from aprim.output_dir import (
@@ -29,6 +28,7 @@ from aprim.output_dir import (
     staged_output,
 )
 from spec.errors import SpecError
+from tests.unit.child_signals import sigint_default
 
 ROOT = Path(__file__).resolve().parents[2]
 TINY = str(Path(__file__).resolve().parent / "data" / "tiny.yaml")  # proves in milliseconds
